@@ -66,3 +66,28 @@ int mm_sumflow(const mm_flow_vec_t *v, int n, const mm_sumflow_grid_t *g, float 
     out[i] = (float)(acc[i] * inv);
   return 0;
 }
+
+int mm_sumflow_accumulate(const mm_flow_vec_t *v, int n, const mm_sumflow_grid_t *g, float acc[MM_SUMFLOW_DIM])
+{
+  if ((!v && n > 0) || n < 0 || !g || !acc)
+    return MM_EINVAL;
+  for (int d = 0; d < 3; d++)
+    if (!(g->size[d] > 0.0f))
+      return MM_EINVAL;
+  for (int i = 0; i < n; i++) {
+    int c = mm_sumflow_cell(g, v[i].p);
+    for (int d = 0; d < 3; d++)
+      acc[3 * c + d] += v[i].v[d];
+  }
+  return 0;
+}
+
+void mm_sumflow_normalise(float v[MM_SUMFLOW_DIM])
+{
+  double ss = 0.0;
+  for (int i = 0; i < MM_SUMFLOW_DIM; i++)
+    ss += (double)v[i] * v[i];
+  double inv = ss > 0.0 ? 1.0 / sqrt(ss) : 0.0;
+  for (int i = 0; i < MM_SUMFLOW_DIM; i++)
+    v[i] = (float)(v[i] * inv);
+}

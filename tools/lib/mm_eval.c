@@ -287,25 +287,38 @@ void mm_eval_print(const mm_eval_result_t *r, const mm_eval_set_t *s, void *file
 
 static int cmp_str(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
 
+int mm_eval_list_utk(const char *dir, char **paths, int cap)
+{
+  DIR *d = opendir(dir);
+  if (!d)
+    return MM_EIO;
+  int nn = 0;
+  struct dirent *e;
+  while ((e = readdir(d)) && nn < cap) {
+    size_t l = strlen(e->d_name);
+    if (!strncmp(e->d_name, "joints_s", 8) && l > 4 && !strcmp(e->d_name + l - 4, ".txt")) {
+      size_t pl = strlen(dir) + l + 2;
+      paths[nn] = malloc(pl);
+      if (!paths[nn])
+        break;
+      snprintf(paths[nn++], pl, "%s/%s", dir, e->d_name);
+    }
+  }
+  closedir(d);
+  qsort(paths, (size_t)nn, sizeof paths[0], cmp_str);
+  return nn;
+}
+
 int mm_eval_load_utk(const char *dir, const char *labels, mm_eval_clips_t *c, char *err, size_t errlen)
 {
   memset(c, 0, sizeof *c);
   c->has_orientation = 1;
-  DIR *d = opendir(dir);
-  if (!d) {
+  char *names[256];
+  int nn = mm_eval_list_utk(dir, names, 256);
+  if (nn < 0) {
     snprintf(err, errlen, "%s: cannot open directory", dir);
     return MM_EIO;
   }
-  char *names[256];
-  int nn = 0;
-  struct dirent *e;
-  while ((e = readdir(d)) && nn < 256) {
-    size_t l = strlen(e->d_name);
-    if (!strncmp(e->d_name, "joints_s", 8) && l > 4 && !strcmp(e->d_name + l - 4, ".txt"))
-      names[nn++] = strdup(e->d_name);
-  }
-  closedir(d);
-  qsort(names, (size_t)nn, sizeof names[0], cmp_str);
   int rc = 0;
   char path[MM_PATH_LEN * 2], lpath[MM_PATH_LEN * 2];
   if (!labels) {
@@ -313,7 +326,7 @@ int mm_eval_load_utk(const char *dir, const char *labels, mm_eval_clips_t *c, ch
     labels = lpath;
   }
   for (int i = 0; i < nn && !rc; i++) {
-    snprintf(path, sizeof path, "%s/%s", dir, names[i]);
+    snprintf(path, sizeof path, "%s", names[i]);
     mm_rec_opts_t ro = {0};
     ro.labels_path = labels;
     mm_rec_t rec;

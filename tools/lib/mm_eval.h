@@ -73,6 +73,9 @@ typedef struct {
   int n_files;
 } mm_eval_clips_t;
 
+/* Paths (malloc'd, sorted) of the UTKinect joints_s*.txt files in dir, up
+ * to cap; returns the count or MM_EIO. */
+int mm_eval_list_utk(const char *dir, char **paths, int cap);
 /* labels: NULL = DIR/actionLabel.txt. "FILE:LINE: reason" into err. */
 int mm_eval_load_utk(const char *dir, const char *labels, mm_eval_clips_t *c, char *err, size_t errlen);
 void mm_eval_clips_free(mm_eval_clips_t *c);

@@ -119,6 +119,10 @@ void mm_kinect_apply(mm_kinect_t *k, float *depth, uint8_t *rgb)
   for (size_t i = 0; i < n; i++) {
     float z = z0[i], out = 0.0f;
     uint64_t r = xrand(&k->rng);
+    if (!(z > 0)) { /* no surface: nothing to quantise, and no cloud point to colour */
+      depth[i] = 0.0f;
+      continue;
+    }
     if (z >= c->min_range && z <= c->max_range && k->edge[i] != 1 &&
         !(k->edge[i] == 2 && (r & 0xFFFFu) < flick)) {
       /* fixed-pattern error, then the deterministic quantiser */
