@@ -9,9 +9,6 @@
 #include "mm_error.h"
 #include "mm_knn.h"
 #include "mm_rec.h"
-#include "mm_flow.h"
-#include "mm_pcd.h"
-#include "mm_sumflow.h"
 #include <dirent.h>
 
 int mm_eval_set_init(mm_eval_set_t *s, int dim, int cap)
@@ -420,105 +417,6 @@ int mm_eval_describe(const mm_eval_clips_t *c, const mm_desc_cfg_t *cfg, mm_eval
       rc = mm_eval_set_add(s, buf, c->clip[i].label, c->clip[i].subject);
   }
   free(buf);
-  if (rc)
-    mm_eval_set_free(s);
-  return rc;
-}
-
-int mm_eval_load_sumflow(const char *dir, int frames, int reject, mm_eval_set_t *s, char *err, size_t errlen)
-{
-  char path[2048], sub[256], action[MM_NAME_LEN];
-  snprintf(path, sizeof path, "%s/segments.txt", dir);
-  FILE *f = fopen(path, "r");
-  if (!f) {
-    snprintf(err, errlen, "%s: cannot open (render with mimic render-rgbd --out %s)", path, dir);
-    return MM_EIO;
-  }
-  int nseg = 0, subj;
-  while (fscanf(f, "%d %31s %255s", &subj, action, sub) == 3)
-    nseg++;
-  rewind(f);
-  int dim = frames * MM_SUMFLOW_DIM;
-  int rc = mm_eval_set_init(s, dim, nseg > 0 ? nseg : 1);
-  if (rc) {
-    fclose(f);
-    return rc;
-  }
-  mm_flow_cfg_t fc;
-  mm_flow_defaults(&fc);
-  if (!reject)
-    fc.reciprocal = fc.reject_slow = fc.reject_isolated = false;
-  int cap = 640 * 480;
-  size_t fw = mm_flow_work_size(&fc, cap);
-  void *work = malloc(fw);
-  mm_flow_vec_t *vec = malloc((size_t)cap * sizeof *vec);
-  float *desc = malloc((size_t)dim * sizeof(float));
-  mm_flow_t fl;
-  if (!work || !vec || !desc || mm_flow_init(&fl, &fc, cap, work, fw)) {
-    rc = MM_ENOMEM;
-    goto out;
-  }
-  int line = 0;
-  while (!rc && fscanf(f, "%d %31s %255s", &subj, action, sub) == 3) {
-    line++;
-    int lab = mm_eval_class(s, action);
-    if (lab < 0) {
-      rc = lab;
-      break;
-    }
-    snprintf(path, sizeof path, "%s/%s/index.txt", dir, sub);
-    FILE *ix = fopen(path, "r");
-    if (!ix) {
-      snprintf(err, errlen, "%s: cannot open", path);
-      rc = MM_EIO;
-      break;
-    }
-    long long ta[MM_DESC_MAX_FRAMES], tb[MM_DESC_MAX_FRAMES];
-    int nr = 0, k;
-    while (nr < MM_DESC_MAX_FRAMES && fscanf(ix, "%d %lld %lld", &k, &ta[nr], &tb[nr]) == 3)
-      nr++;
-    fclose(ix);
-    if (nr < 1 || (frames > nr)) {
-      snprintf(err, errlen, "%s: %d rendered instants, %d needed", path, nr, frames);
-      rc = MM_EFORMAT;
-      break;
-    }
-    for (int q = 0; q < frames && !rc; q++) {
-      int r = frames == 1 ? nr / 2 : (int)((double)q * (nr - 1) / (frames - 1) + 0.5);
-      mm_cloud_point_t *pa = NULL, *pb = NULL;
-      mm_pcd_info_t ia, ib;
-      char pp[2300];
-      snprintf(pp, sizeof pp, "%s/%s/%02d_a.pcd", dir, sub, r);
-      rc = mm_pcd_read(pp, true, &pa, &ia, err, errlen);
-      if (!rc) {
-        snprintf(pp, sizeof pp, "%s/%s/%02d_b.pcd", dir, sub, r);
-        rc = mm_pcd_read(pp, true, &pb, &ib, err, errlen);
-      }
-      if (!rc) {
-        mm_cloud_t ca = {pa, (int)ia.n_points, (int)ia.n_points, ta[r]};
-        mm_cloud_t cb = {pb, (int)ib.n_points, (int)ib.n_points, tb[r]};
-        int n = ca.n > 0 && cb.n > 0 ? mm_flow_compute(&fl, &ca, &cb, vec, cap) : 0;
-        mm_sumflow_grid_t g;
-        if (n < 0) {
-          snprintf(err, errlen, "%s: flow failed: %s", pp, mm_strerror(n));
-          rc = n;
-        } else if (n == 0 || mm_sumflow_grid(mm_flow_target(&fl), 1, 1.0f, &g) != 0) {
-          memset(desc + (size_t)q * MM_SUMFLOW_DIM, 0, MM_SUMFLOW_DIM * sizeof(float));
-        } else {
-          mm_sumflow(vec, n, &g, desc + (size_t)q * MM_SUMFLOW_DIM);
-        }
-      }
-      free(pa);
-      free(pb);
-    }
-    if (!rc)
-      rc = mm_eval_set_add(s, desc, lab, subj);
-  }
-out:
-  fclose(f);
-  free(work);
-  free(vec);
-  free(desc);
   if (rc)
     mm_eval_set_free(s);
   return rc;

@@ -82,12 +82,21 @@ void mm_eval_clips_free(mm_eval_clips_t *c);
 /* Sequence descriptors of every clip into a new set (same class names). */
 int mm_eval_describe(const mm_eval_clips_t *c, const mm_desc_cfg_t *cfg, mm_eval_set_t *s);
 
-/* SUMFLOW sequence descriptors (F x 192) of the rendered segments in dir
- * (mimic render-rgbd's layout: segments.txt, per segment index.txt and
- * kk_a.pcd / kk_b.pcd). For F below the rendered count the nearest rendered
- * instants are used. reject = 0 switches off every outlier rejection step
- * of the flow (thesis fig. 2.6b). Classes in order of first appearance. */
-int mm_eval_load_sumflow(const char *dir, int frames, int reject, mm_eval_set_t *s, char *err, size_t errlen);
+/* SUMFLOW on an RGB-D recording set (tools/lib/mm_rgbdrec.h, mimic
+ * render-rgbd's output): the per-frame SUMFLOW sums of every recording that
+ * has labelled segments (computed from the recorded clouds once, then read
+ * from the set's cache; jobs > 1 forks that many processes to fill the
+ * caches), then one sequence descriptor per labelled segment. reject = 0
+ * switches off the flow's outlier rejection (thesis fig. 2.6b). */
+typedef struct {
+  void *set;             /* mm_rgbdrec_set_t */
+  float **raw;           /* per recording: n_frames x MM_SUMFLOW_DIM, or NULL */
+} mm_eval_flows_t;
+
+int mm_eval_flows_load(const char *dir, int reject, int jobs, mm_eval_flows_t *f, char *err, size_t errlen);
+/* frames F, pool as mm_rgbdrec_descriptor(). Classes in order of first appearance. */
+int mm_eval_flows_describe(const mm_eval_flows_t *f, int frames, int pool, mm_eval_set_t *s);
+void mm_eval_flows_free(mm_eval_flows_t *f);
 
 /* {"mean_accuracy", "overall_accuracy", "classes", "per_class_accuracy",
  *  "confusion", "folds": [{"subject", "n", "accuracy"}]} */

@@ -3,7 +3,7 @@
  *   mimic recognize --lcm-url URL [--data UTKDIR] [--labels FILE] [--exclude-subject N]
  *        [--window S] [--hop S] [--frames F] [--face] [--channel SKELETON]
  *        [--cloud-channel POINT_CLOUD] [--out-channel MIMIC_ACTION] [--speed X]
- *        [--truth JOINTS_FILE] [--idle-exit S] [--json]
+ *        [--truth JOINTS_FILE] [--idle-exit S] [--descriptor pos|sumflow] [--clouds DIR] [--pool] [--json]
  *
  * Model: 1-NN on d_P sequence descriptors (F frames, default 15) of
  * windows of --window seconds (default 2.0) cut every 0.25 s from every
@@ -20,9 +20,12 @@
  * stamps them). A person change or a gap > 1 s restarts the window.
  * --speed X: the stream is replayed X times faster (mimic replay --speed X):
  * stream durations are multiplied by X.
- * Point clouds (point_cloud_t on --cloud-channel) are run through the 3D
- * motion flow and SUMFLOW as they come and counted; no SUMFLOW model is
- * trained here (there are no RGB-D recordings of the labelled segments yet).
+ * Point clouds (point_cloud_t on --cloud-channel) go through the 3D motion
+ * flow and SUMFLOW as they come (recognize_sumflow.c). With --descriptor
+ * sumflow --clouds DIR the model is SUMFLOW instead: windows of the labelled
+ * segments of the RGB-D recording set DIR (mimic render-rgbd), F frames
+ * (--pool: pooled, as recognize-eval's), and the clouds' windows are
+ * classified every --hop of cloud stream time (mimic replay --clouds).
  * --truth FILE: the UTKinect joints file being replayed: frame index =
  * seq - first seq seen, and every published window is scored against the
  * file's labelled segments (a window counts when >= half of its frames lie
@@ -52,53 +55,19 @@
 #include "mm_lcmconv.h"
 #include "mm_rec.h"
 #include "mm_sumflow.h"
-
-#define RING 2048
-#define MAX_WIN_FRAMES 1024
+#include "recognize.h"
 
 static volatile sig_atomic_t stop_flag;
 static void on_signal(int s) { (void)s; stop_flag = 1; }
 
-static int64_t now_us(clockid_t id)
+int64_t rz_now_us(clockid_t id)
 {
   struct timespec ts;
   clock_gettime(id, &ts);
   return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
 }
 
-typedef struct {
-  /* model */
-  mm_desc_cfg_t dc;
-  mm_desc_stats_t st;
-  mm_knn_t knn;
-  void *knn_work;
-  int n_classes;
-  char class_name[MM_EVAL_MAX_CLASSES][MM_NAME_LEN];
-  double window_s, hop_s, speed;
-  /* stream */
-  lcm_t *lcm;
-  const char *out_channel;
-  mm_skeleton_t ring[RING];
-  int head, count;
-  int32_t person;
-  int64_t seq0, last_rx_us, next_eval_t;
-  bool have_seq0;
-  int64_t n_frames, n_bad, n_published, n_clouds, n_flow_vectors;
-  mm_skeleton_t win[MAX_WIN_FRAMES];
-  float *desc;
-  /* flow on clouds */
-  mm_flow_t flow;
-  void *flow_work;
-  mm_cloud_point_t *cloud_pts;
-  mm_flow_vec_t *flow_out;
-  /* scoring */
-  mm_rec_t truth;
-  bool have_truth;
-  int64_t n_scored, n_correct;
-  int seg_votes[MM_REC_MAX_SEGMENTS][MM_EVAL_MAX_CLASSES];
-} rz_t;
-
-static int class_of(const rz_t *z, const char *name)
+int rz_class_of(const rz_t *z, const char *name)
 {
   for (int i = 0; i < z->n_classes; i++)
     if (!strcasecmp(z->class_name[i], name))
@@ -195,7 +164,7 @@ static void score(rz_t *z, int64_t seq_a, int64_t seq_b, int label)
       continue;
     long lo = ia > sg->first ? ia : sg->first, hi = ib < sg->last ? ib : sg->last;
     if (hi - lo + 1 >= (n + 1) / 2) {
-      int t = class_of(z, sg->action);
+      int t = rz_class_of(z, sg->action);
       z->n_scored++;
       z->n_correct += t == label;
       if (label >= 0 && label < MM_EVAL_MAX_CLASSES)
@@ -203,6 +172,57 @@ static void score(rz_t *z, int64_t seq_a, int64_t seq_b, int label)
       return;
     }
   }
+}
+
+void rz_score_time(rz_t *z, double ta, double tb, int label)
+{
+  if (!z->have_truth || tb < ta)
+    return;
+  double half = 0.5 * (tb - ta);
+  for (int k = 0; k < z->truth.n_segments; k++) {
+    const mm_rec_segment_t *sg = &z->truth.segments[k];
+    if (sg->first < 0)
+      continue;
+    double sa = z->truth.frames[sg->first].utime * 1e-6, sb = z->truth.frames[sg->last].utime * 1e-6;
+    double lo = ta > sa ? ta : sa, hi = tb < sb ? tb : sb;
+    if (hi - lo >= half) {
+      int t = rz_class_of(z, sg->action);
+      z->n_scored++;
+      z->n_correct += t == label;
+      if (label >= 0 && label < MM_EVAL_MAX_CLASSES)
+        z->seg_votes[k][label]++;
+      return;
+    }
+  }
+}
+
+void rz_publish(rz_t *z, const mm_knn_result_t *r, const double *cd, int64_t w_start, int64_t w_end)
+{
+  double d1 = sqrt(r->dist2), d2 = INFINITY;
+  for (int c = 0; c < z->n_classes; c++)
+    if (c != r->label && sqrt(cd[c]) < d2)
+      d2 = sqrt(cd[c]);
+  mimic_action_t a;
+  memset(&a, 0, sizeof a);
+  a.window_start = w_start;
+  a.window_end = w_end;
+  a.label_id = r->label;
+  a.label = z->class_name[r->label];
+  a.confidence = (float)(isfinite(d2) && d2 > 0 ? 1.0 - d1 / d2 : 1.0);
+  a.num_classes = z->n_classes;
+  char *names[MM_EVAL_MAX_CLASSES];
+  float scores[MM_EVAL_MAX_CLASSES];
+  for (int c = 0; c < z->n_classes; c++) {
+    names[c] = z->class_name[c];
+    double dc = sqrt(cd[c]);
+    scores[c] = (float)(dc > 0 ? (d1 / dc) : 1.0);
+  }
+  a.class_name = names;
+  a.score = scores;
+  a.utime = rz_now_us(CLOCK_REALTIME);
+  a.latency_us = a.utime - a.window_end;
+  mimic_action_t_publish(z->lcm, z->out_channel, &a);
+  z->n_published++;
 }
 
 static void evaluate(rz_t *z)
@@ -231,32 +251,8 @@ static void evaluate(rz_t *z)
   double cd[MM_EVAL_MAX_CLASSES];
   if (mm_knn_classify(&z->knn, z->desc, &r, cd, z->n_classes) != 0)
     return;
-  double d1 = sqrt(r.dist2), d2 = INFINITY;
-  for (int c = 0; c < z->n_classes; c++)
-    if (c != r.label && sqrt(cd[c]) < d2)
-      d2 = sqrt(cd[c]);
-  mimic_action_t a;
-  memset(&a, 0, sizeof a);
   const mm_skeleton_t *w0 = &z->ring[(z->head + RING - z->count + first) % RING];
-  a.window_start = w0->utime;
-  a.window_end = last->utime;
-  a.label_id = r.label;
-  a.label = z->class_name[r.label];
-  a.confidence = (float)(isfinite(d2) && d2 > 0 ? 1.0 - d1 / d2 : 1.0);
-  a.num_classes = z->n_classes;
-  char *names[MM_EVAL_MAX_CLASSES];
-  float scores[MM_EVAL_MAX_CLASSES];
-  for (int c = 0; c < z->n_classes; c++) {
-    names[c] = z->class_name[c];
-    double dc = sqrt(cd[c]);
-    scores[c] = (float)(dc > 0 ? (d1 / dc) : 1.0);
-  }
-  a.class_name = names;
-  a.score = scores;
-  a.utime = now_us(CLOCK_REALTIME);
-  a.latency_us = a.utime - a.window_end;
-  mimic_action_t_publish(z->lcm, z->out_channel, &a);
-  z->n_published++;
+  rz_publish(z, &r, cd, w0->utime, last->utime);
   score(z, w0->seq, last->seq, r.label);
 }
 
@@ -284,7 +280,7 @@ static void on_skeleton(const lcm_recv_buf_t *rb, const char *ch, void *user)
     z->have_seq0 = true;
   }
   z->n_frames++;
-  z->last_rx_us = now_us(CLOCK_MONOTONIC);
+  z->last_rx_us = rz_now_us(CLOCK_MONOTONIC);
   if (z->count > 0) {
     const mm_skeleton_t *prev = &z->ring[(z->head + RING - 1) % RING];
     double gap = stream_t(z, &s) - stream_t(z, prev);
@@ -301,46 +297,10 @@ static void on_skeleton(const lcm_recv_buf_t *rb, const char *ch, void *user)
   int64_t t_us = (int64_t)(stream_t(z, &s) * 1e6);
   if (z->next_eval_t == 0)
     z->next_eval_t = t_us + (int64_t)(z->window_s * 1e6);
-  if (t_us >= z->next_eval_t) {
+  if (t_us >= z->next_eval_t && !z->use_sumflow) {
     evaluate(z);
     z->next_eval_t = t_us + (int64_t)(z->hop_s * 1e6);
   }
-}
-
-static void on_cloud(const lcm_recv_buf_t *rb, const char *ch, void *user)
-{
-  (void)ch;
-  rz_t *z = user;
-  static mimic_point_cloud_t m;
-  if (mimic_point_cloud_t_decode(rb->data, 0, (int)rb->data_size, &m) < 0) {
-    z->n_bad++;
-    return;
-  }
-  int n = m.num_points;
-  if (n < 0 || n > MIMIC_POINT_CLOUD_T_MAX_POINTS) {
-    z->n_bad++;
-    mimic_point_cloud_t_decode_cleanup(&m);
-    return;
-  }
-  for (int i = 0; i < n; i++) {
-    mm_cloud_point_t *p = &z->cloud_pts[i];
-    p->x = m.xyz[i][0], p->y = m.xyz[i][1], p->z = m.xyz[i][2];
-    uint32_t c = (uint32_t)m.rgb[i];
-    p->r = (uint8_t)(c >> 16), p->g = (uint8_t)(c >> 8), p->b = (uint8_t)c, p->a = 255;
-  }
-  mm_cloud_t c = {z->cloud_pts, n, n, m.utime};
-  mimic_point_cloud_t_decode_cleanup(&m);
-  int k = mm_flow_push(&z->flow, &c, z->flow_out, MIMIC_POINT_CLOUD_T_MAX_POINTS);
-  if (k == MM_ERANGE) { /* time went backwards: a new stream */
-    mm_flow_reset(&z->flow);
-    k = mm_flow_push(&z->flow, &c, z->flow_out, MIMIC_POINT_CLOUD_T_MAX_POINTS);
-  }
-  if (k < 0) {
-    z->n_bad++;
-    return;
-  }
-  z->n_clouds++;
-  z->n_flow_vectors += k;
 }
 
 static void usage(FILE *f)
@@ -348,7 +308,8 @@ static void usage(FILE *f)
   fprintf(f, "usage: mimic recognize --lcm-url URL [--data UTKDIR] [--labels FILE] [--exclude-subject N]\n"
              "         [--window S] [--hop S] [--frames F] [--face] [--channel SKELETON]\n"
              "         [--cloud-channel POINT_CLOUD] [--out-channel MIMIC_ACTION] [--speed X]\n"
-             "         [--truth JOINTS_FILE] [--idle-exit S] [--json]\n");
+             "         [--truth JOINTS_FILE] [--idle-exit S] [--descriptor pos|sumflow] [--clouds DIR]\n"
+             "         [--pool] [--json]\n");
 }
 
 MM_CMD(recognize, "online action recognition: SKELETON (and point clouds) in, action_t on MIMIC_ACTION out")
@@ -356,7 +317,7 @@ MM_CMD(recognize, "online action recognition: SKELETON (and point clouds) in, ac
   static rz_t z;
   memset(&z, 0, sizeof z);
   const char *url = NULL, *data = NULL, *labels = NULL, *channel = "SKELETON", *cchan = "POINT_CLOUD";
-  const char *truth = NULL;
+  const char *truth = NULL, *descriptor = "pos", *clouds = NULL;
   int exclude = -1, json = 0;
   double idle = 0;
   mm_desc_defaults(&z.dc);
@@ -369,7 +330,8 @@ MM_CMD(recognize, "online action recognition: SKELETON (and point clouds) in, ac
     {"lcm-url", 1, 0, 'u'}, {"data", 1, 0, 'd'}, {"labels", 1, 0, 'l'}, {"exclude-subject", 1, 0, 'x'},
     {"window", 1, 0, 'w'}, {"hop", 1, 0, 'H'}, {"frames", 1, 0, 'F'}, {"face", 0, 0, 'a'},
     {"channel", 1, 0, 'c'}, {"cloud-channel", 1, 0, 'C'}, {"out-channel", 1, 0, 'o'}, {"speed", 1, 0, 's'},
-    {"truth", 1, 0, 't'}, {"idle-exit", 1, 0, 'i'}, {"json", 0, 0, 'j'}, {"help", 0, 0, 'h'}, {0, 0, 0, 0}};
+    {"truth", 1, 0, 't'}, {"idle-exit", 1, 0, 'i'}, {"descriptor", 1, 0, 'D'}, {"clouds", 1, 0, 'k'},
+    {"pool", 0, 0, 'P'}, {"json", 0, 0, 'j'}, {"help", 0, 0, 'h'}, {0, 0, 0, 0}};
   optind = 1;
   int c;
   while ((c = getopt_long(argc, argv, "", lo, NULL)) != -1) {
@@ -388,6 +350,9 @@ MM_CMD(recognize, "online action recognition: SKELETON (and point clouds) in, ac
     case 's': z.speed = atof(optarg); break;
     case 't': truth = optarg; break;
     case 'i': idle = atof(optarg); break;
+    case 'D': descriptor = optarg; break;
+    case 'k': clouds = optarg; break;
+    case 'P': z.sf_pool = 1; break;
     case 'j': json = 1; break;
     case 'h': usage(stdout); return 0;
     default: usage(stderr); return 2;
@@ -412,7 +377,18 @@ MM_CMD(recognize, "online action recognition: SKELETON (and point clouds) in, ac
     snprintf(dbuf, sizeof dbuf, "%s/utkinect/joints", md ? md : "../shared/data");
     data = dbuf;
   }
-  if (train(&z, data, labels, exclude))
+  z.use_sumflow = !strcmp(descriptor, "sumflow");
+  if (!z.use_sumflow && strcmp(descriptor, "pos")) {
+    fprintf(stderr, "mimic recognize: --descriptor pos|sumflow\n");
+    return 2;
+  }
+  if (z.use_sumflow && !clouds) {
+    fprintf(stderr, "mimic recognize: --descriptor sumflow trains on an RGB-D recording set: --clouds DIR "
+                    "(mimic render-rgbd --out DIR)\n");
+    return 2;
+  }
+  z.sf_frames = z.dc.frames;
+  if (z.use_sumflow ? rz_sf_train(&z, clouds, exclude) != 0 : train(&z, data, labels, exclude) != 0)
     return 1;
   if (truth) {
     char err[512];
@@ -445,7 +421,7 @@ MM_CMD(recognize, "online action recognition: SKELETON (and point clouds) in, ac
   /* Unsubscribe before lcm_destroy: LCM 1.3.1's tcpq client leaks its copy
    * of each channel name otherwise (LeakSanitizer fails the process). */
   lcm_subscription_t *sub_skel = lcm_subscribe(z.lcm, channel, on_skeleton, &z);
-  lcm_subscription_t *sub_cloud = lcm_subscribe(z.lcm, cchan, on_cloud, &z);
+  lcm_subscription_t *sub_cloud = lcm_subscribe(z.lcm, cchan, rz_on_cloud, &z);
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);
   fprintf(stderr, "mimic recognize: listening on %s (%s, %s) -> %s\n", url, channel, cchan, z.out_channel);
@@ -453,7 +429,7 @@ MM_CMD(recognize, "online action recognition: SKELETON (and point clouds) in, ac
     int rc = lcm_handle_timeout(z.lcm, 100);
     if (rc < 0)
       break;
-    if (idle > 0 && z.n_frames > 0 && now_us(CLOCK_MONOTONIC) - z.last_rx_us > (int64_t)(idle * 1e6))
+    if (idle > 0 && z.n_frames + z.n_clouds > 0 && rz_now_us(CLOCK_MONOTONIC) - z.last_rx_us > (int64_t)(idle * 1e6))
       break;
   }
   int seg_total = 0, seg_ok = 0;
@@ -468,7 +444,7 @@ MM_CMD(recognize, "online action recognition: SKELETON (and point clouds) in, ac
       if (tot == 0)
         continue;
       seg_total++;
-      seg_ok += best == class_of(&z, z.truth.segments[k].action);
+      seg_ok += best == rz_class_of(&z, z.truth.segments[k].action);
     }
   }
   double acc = z.n_scored ? (double)z.n_correct / z.n_scored : NAN;
@@ -477,6 +453,7 @@ MM_CMD(recognize, "online action recognition: SKELETON (and point clouds) in, ac
          (long long)z.n_clouds, (long long)z.n_scored, (long long)z.n_correct, 100.0 * acc, seg_ok, seg_total);
   if (json) {
     json_t *o = json_object();
+    json_object_set_new(o, "descriptor", json_string(z.use_sumflow ? "sumflow" : "pos"));
     json_object_set_new(o, "frames", json_integer(z.n_frames));
     json_object_set_new(o, "bad", json_integer(z.n_bad));
     json_object_set_new(o, "published", json_integer(z.n_published));
@@ -498,6 +475,8 @@ MM_CMD(recognize, "online action recognition: SKELETON (and point clouds) in, ac
   lcm_destroy(z.lcm);
   if (z.have_truth)
     mm_rec_free(&z.truth);
+  if (z.have_train_set)
+    mm_eval_flows_free(&z.train_set);
   free(z.knn_work), free(z.desc), free(z.flow_work), free(z.cloud_pts), free(z.flow_out);
   return 0;
 }

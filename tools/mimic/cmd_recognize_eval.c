@@ -7,11 +7,16 @@
  *        (--data DIR | --train DIR --test DIR) [--labels FILE] [--face]
  *        [--origin seq|frame] [--pca K] [--json] [--png-confusion OUT]
  *        [--png-frames OUT] [--max-frames N]
- *   mimic recognize-eval --descriptor sumflow --frames F --clouds DIR [--no-reject] ...
+ *   mimic recognize-eval --descriptor sumflow --frames F (--clouds DIR | --train DIR --test DIR)
+ *        [--no-reject] [--pool] [--jobs N] ...
  *
- * sumflow reads the rendered RGB-D person clouds of mimic render-rgbd
- * (leave-one-person-out over their subjects); --no-reject switches off the
- * flow's outlier rejection (fig. 2.6b).
+ * sumflow reads RGB-D recording sets (mimic render-rgbd --out DIR): the
+ * flow between every two successive recorded clouds, SUMFLOW per frame, a
+ * descriptor per labelled segment; leave-one-person-out over one set, or
+ * --train/--test over two. --no-reject switches off the flow's outlier
+ * rejection (fig. 2.6b); --pool sums the flow of every frame between the F
+ * instants instead of sampling F frames (beyond the thesis); --jobs N
+ * computes the flows of N recordings at once (cached in the set).
  * --png-frames sweeps F = 1..N (default 30) and plots the mean accuracy
  * (like thesis fig. 2.5); --png-confusion draws the confusion matrix of the
  * run at --frames (fig. 2.6). JSON (last line): descriptor, frames, face,
@@ -34,7 +39,8 @@ static void usage(FILE *f)
              "         (--data DIR | --train DIR --test DIR) [--labels FILE] [--face]\n"
              "         [--origin seq|frame] [--pca K] [--json] [--png-confusion OUT]\n"
              "         [--png-frames OUT] [--max-frames N]\n"
-             "       mimic recognize-eval --descriptor sumflow --frames F --clouds DIR [--no-reject] [...]\n");
+             "       mimic recognize-eval --descriptor sumflow --frames F (--clouds DIR | --train DIR --test DIR)\n"
+             "         [--no-reject] [--pool] [--jobs N] [--pca K] [--json] [--png-confusion OUT] [--png-frames OUT]\n");
 }
 
 static int run_once(const mm_eval_clips_t *a, const mm_eval_clips_t *b, const mm_desc_cfg_t *dc,
@@ -66,71 +72,104 @@ static int run_once(const mm_eval_clips_t *a, const mm_eval_clips_t *b, const mm
   return rc;
 }
 
-/* SUMFLOW on rendered RGB-D (mimic render-rgbd output): leave-one-person-out. */
-static int sumflow_eval(const char *dir, int frames, int max_frames, int json, const char *png_conf,
-                        const char *png_frames, int pca, int reject, int missing)
+/* SUMFLOW on RGB-D recording sets (mimic render-rgbd output): leave one
+ * person out over one set, or train on one set and test on another. */
+typedef struct {
+  int frames, max_frames, json, pca, reject, pool, jobs;
+  const char *png_conf, *png_frames;
+} sf_opts_t;
+
+static int sf_run(const mm_eval_flows_t *a, const mm_eval_flows_t *b, const sf_opts_t *so, int frames,
+                  mm_eval_result_t *r, mm_eval_set_t *sa_out)
 {
-  if (missing || !dir) {
-    fprintf(stderr, "mimic recognize-eval: --descriptor sumflow needs --clouds DIR (mimic render-rgbd --out DIR)\n");
-    return 2;
+  mm_eval_set_t sa, sb;
+  int rc = mm_eval_flows_describe(a, frames, so->pool, &sa);
+  if (rc)
+    return rc;
+  mm_eval_opts_t o = {frames, MM_SUMFLOW_DIM, 0, so->pca};
+  if (b) {
+    rc = mm_eval_flows_describe(b, frames, so->pool, &sb);
+    if (!rc) {
+      for (int i = 0; i < sb.n; i++) /* test classes in the training numbering */
+        sb.label[i] = mm_eval_class(&sa, sb.class_name[sb.label[i]]);
+      rc = mm_eval_split(&sa, &sb, &o, r);
+      mm_eval_set_free(&sb);
+    }
+  } else {
+    rc = mm_eval_lopo(&sa, &o, r);
   }
+  if (sa_out && !rc)
+    *sa_out = sa;
+  else
+    mm_eval_set_free(&sa);
+  return rc;
+}
+
+static int sumflow_eval(const char *dir_a, const char *dir_b, const sf_opts_t *so)
+{
   char err[512] = "";
-  mm_eval_set_t set;
-  int rc = mm_eval_load_sumflow(dir, frames, reject, &set, err, sizeof err);
+  mm_eval_flows_t fa, fb;
+  int rc = mm_eval_flows_load(dir_a, so->reject, so->jobs, &fa, err, sizeof err);
+  if (!rc && dir_b) {
+    rc = mm_eval_flows_load(dir_b, so->reject, so->jobs, &fb, err, sizeof err);
+    if (rc)
+      mm_eval_flows_free(&fa);
+  }
   if (rc) {
     fprintf(stderr, "mimic recognize-eval: %s (%s)\n", err, mm_strerror(rc));
     return 1;
   }
-  mm_eval_opts_t o = {frames, MM_SUMFLOW_DIM, 0, pca};
   mm_eval_result_t res;
-  rc = mm_eval_lopo(&set, &o, &res);
+  mm_eval_set_t set;
+  rc = sf_run(&fa, dir_b ? &fb : NULL, so, so->frames, &res, &set);
   if (rc) {
     fprintf(stderr, "mimic recognize-eval: evaluation failed: %s\n", mm_strerror(rc));
-    mm_eval_set_free(&set);
+    mm_eval_flows_free(&fa);
+    if (dir_b)
+      mm_eval_flows_free(&fb);
     return 1;
   }
-  printf("sumflow, F = %d%s, leave-one-person-out: %d rendered segments, %d classes\n", frames,
-         reject ? "" : ", no outlier rejection", set.n, set.n_classes);
+  const char *proto = dir_b ? "train/test" : "leave-one-person-out";
+  printf("sumflow, F = %d%s%s, %s: %d recorded segments, %d classes\n", so->frames,
+         so->reject ? "" : ", no outlier rejection", so->pool ? ", pooled" : "", proto, set.n, set.n_classes);
   mm_eval_print(&res, &set, stdout);
   json_t *out = mm_eval_json(&res, &set);
   json_object_set_new(out, "descriptor", json_string("sumflow"));
-  json_object_set_new(out, "frames", json_integer(frames));
-  json_object_set_new(out, "outlier_rejection", json_boolean(reject));
-  json_object_set_new(out, "pca", json_integer(pca));
-  json_object_set_new(out, "protocol", json_string("leave-one-person-out"));
+  json_object_set_new(out, "frames", json_integer(so->frames));
+  json_object_set_new(out, "outlier_rejection", json_boolean(so->reject));
+  json_object_set_new(out, "pool", json_boolean(so->pool));
+  json_object_set_new(out, "pca", json_integer(so->pca));
+  json_object_set_new(out, "protocol", json_string(proto));
   int ret = 0;
-  if (png_conf) {
+  if (so->png_conf) {
     char title[128];
-    snprintf(title, sizeof title, "SUMFLOW F=%d: mean accuracy %.1f%%", frames, 100.0 * res.mean_acc);
-    if (mm_evalplot_confusion(png_conf, &res, &set, title))
+    snprintf(title, sizeof title, "SUMFLOW%s F=%d: mean accuracy %.1f%%", so->pool ? " (pooled)" : "", so->frames,
+             100.0 * res.mean_acc);
+    if (mm_evalplot_confusion(so->png_conf, &res, &set, title))
       ret = 1;
   }
-  if (png_frames) {
+  if (so->png_frames) {
     double acc[MM_DESC_MAX_FRAMES];
     json_t *sweep = json_array();
-    for (int f = 1; f <= max_frames; f++) {
-      mm_eval_set_t s2;
+    for (int f = 1; f <= so->max_frames; f++) {
       mm_eval_result_t r2;
-      acc[f - 1] = 0;
-      if (mm_eval_load_sumflow(dir, f, reject, &s2, err, sizeof err) == 0) {
-        mm_eval_opts_t o2 = {f, MM_SUMFLOW_DIM, 0, pca};
-        if (mm_eval_lopo(&s2, &o2, &r2) == 0)
-          acc[f - 1] = r2.mean_acc;
-        mm_eval_set_free(&s2);
-      }
+      acc[f - 1] = sf_run(&fa, dir_b ? &fb : NULL, so, f, &r2, NULL) ? 0.0 : r2.mean_acc;
       json_array_append_new(sweep, json_real(acc[f - 1]));
     }
     json_object_set_new(out, "sweep_mean_accuracy", sweep);
-    if (mm_evalplot_frames(png_frames, acc, max_frames, "SUMFLOW: mean accuracy vs frames"))
+    if (mm_evalplot_frames(so->png_frames, acc, so->max_frames, "SUMFLOW: mean accuracy vs frames"))
       ret = 1;
   }
-  if (json) {
+  if (so->json) {
     char *s = json_dumps(out, JSON_COMPACT);
     printf("%s\n", s);
     free(s);
   }
   json_decref(out);
   mm_eval_set_free(&set);
+  mm_eval_flows_free(&fa);
+  if (dir_b)
+    mm_eval_flows_free(&fb);
   return ret;
 }
 
@@ -138,13 +177,14 @@ MM_CMD(recognize_eval, "action recognition accuracy: 1-NN, leave-one-person-out 
 {
   const char *desc = NULL, *data = NULL, *train = NULL, *test = NULL, *labels = NULL;
   const char *png_conf = NULL, *png_frames = NULL, *origin = "seq", *clouds = NULL;
-  int no_reject = 0;
+  int no_reject = 0, pool = 0, jobs = 1;
   int frames = 30, json = 0, face = 0, pca = 0, max_frames = 30;
   static const struct option lo[] = {
     {"descriptor", 1, 0, 'd'}, {"frames", 1, 0, 'F'}, {"data", 1, 0, 'D'}, {"train", 1, 0, 'r'},
     {"test", 1, 0, 't'}, {"labels", 1, 0, 'l'}, {"json", 0, 0, 'j'}, {"png-confusion", 1, 0, 'c'},
     {"png-frames", 1, 0, 'f'}, {"face", 0, 0, 'a'}, {"origin", 1, 0, 'o'}, {"pca", 1, 0, 'p'},
-    {"max-frames", 1, 0, 'm'}, {"clouds", 1, 0, 'C'}, {"no-reject", 0, 0, 'n'}, {"help", 0, 0, 'h'},
+    {"max-frames", 1, 0, 'm'}, {"clouds", 1, 0, 'C'}, {"no-reject", 0, 0, 'n'}, {"pool", 0, 0, 'P'},
+    {"jobs", 1, 0, 'J'}, {"help", 0, 0, 'h'},
     {0, 0, 0, 0}};
   optind = 1;
   int c;
@@ -165,12 +205,19 @@ MM_CMD(recognize_eval, "action recognition accuracy: 1-NN, leave-one-person-out 
     case 'm': max_frames = atoi(optarg); break;
     case 'C': clouds = optarg; break;
     case 'n': no_reject = 1; break;
+    case 'P': pool = 1; break;
+    case 'J': jobs = atoi(optarg); break;
     case 'h': usage(stdout); return 0;
     default: usage(stderr); return 2;
     }
   }
   if (desc && !strcmp(desc, "sumflow") && clouds && !train && !test)
     data = clouds;
+  if (desc && !strcmp(desc, "sumflow") && data && !clouds && !train && !test) {
+    fprintf(stderr, "mimic recognize-eval: --descriptor sumflow reads RGB-D recordings: --clouds DIR "
+                    "(mimic render-rgbd --out DIR), or --train DIR --test DIR of two such sets\n");
+    return 2;
+  }
   if (!desc || (!data && !(train && test)) || (data && (train || test))) {
     usage(stderr);
     return 2;
@@ -181,9 +228,14 @@ MM_CMD(recognize_eval, "action recognition accuracy: 1-NN, leave-one-person-out 
             MM_DESC_MAX_FRAMES);
     return 2;
   }
-  if (!strcmp(desc, "sumflow"))
-    return sumflow_eval(clouds ? clouds : data, frames, max_frames, json, png_conf, png_frames, pca, !no_reject,
-                        !clouds && !data);
+  if (!strcmp(desc, "sumflow")) {
+    if (jobs < 1 || jobs > 64) {
+      fprintf(stderr, "mimic recognize-eval: --jobs 1..64\n");
+      return 2;
+    }
+    sf_opts_t so = {frames, max_frames, json, pca, !no_reject, pool, jobs, png_conf, png_frames};
+    return sumflow_eval(data ? data : train, data ? NULL : test, &so) ? 1 : 0;
+  }
   int kind = mm_desc_kind_from_name(desc);
   if (kind < 0) {
     fprintf(stderr, "mimic recognize-eval: unknown --descriptor '%s'\n", desc);

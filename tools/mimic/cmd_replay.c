@@ -15,7 +15,12 @@
  * OUT at the end, also after SIGINT). Without --lcm-url nothing is sent and
  * nothing sleeps: the events get the timestamps the frames would have been
  * sent at (speed 0 counts as 1), so lcm-logplayer replays them at the
- * recording's pace. */
+ * recording's pace.
+ * --clouds SETDIR: also publish the RGB-D recording of the same name from
+ * that set (mimic render-rgbd) as point_cloud_t on --cloud-channel
+ * (POINT_CLOUD), each frame at its own time on the same clock, interleaved
+ * with the skeleton frames; seq = the cloud's frame index, utime = sending
+ * time, as for the skeleton. */
 #include <errno.h>
 #include <getopt.h>
 #include <jansson.h>
@@ -30,11 +35,13 @@
 #include <sys/socket.h>
 #include <time.h>
 #include <unistd.h>
+#include "mimic_point_cloud_t.h"
 #include "mimic_skeleton_t.h"
 #include "mm_cmd.h"
 #include "mm_error.h"
 #include "mm_lcmconv.h"
 #include "mm_rec.h"
+#include "mm_rgbdrec.h"
 
 static volatile sig_atomic_t stop_flag;
 static void on_signal(int sig) { (void)sig; stop_flag = 1; }
@@ -59,6 +66,7 @@ static void usage(FILE *f)
           "usage: mimic replay FILE [--format utkinect|amc|bvh|spl] [--segment ACTION]\n"
           "                    [--lcm-url URL] [--channel SKELETON] [--speed X] [--loop]\n"
           "                    [--log OUT] [--json] [--labels FILE] [--asf FILE] [--allow-udpm]\n"
+          "                    [--clouds SETDIR] [--cloud-channel POINT_CLOUD]\n"
           "  --lcm-url is required unless --log is given; udpm:// needs --allow-udpm.\n");
 }
 
@@ -69,6 +77,79 @@ typedef struct {
   uint8_t *buf;
   int buflen;
 } sink_t;
+
+/* The RGB-D recording replayed beside the skeleton (--clouds). */
+typedef struct {
+  mm_rgbdrec_set_t set;
+  int rec, next;          /* recording, next frame to send */
+  const char *channel;
+  int64_t sent, errors;
+  uint8_t *buf;           /* log encoding buffer */
+  int buflen;
+} clouds_t;
+
+static int log_event(sink_t *s, const char *channel, int64_t stamp_us, const uint8_t *data, int n)
+{
+  lcm_eventlog_event_t ev = {0};
+  ev.timestamp = stamp_us;
+  ev.channellen = (int32_t)strlen(channel);
+  ev.channel = (char *)channel;
+  ev.datalen = n;
+  ev.data = (void *)data;
+  return n < 0 || lcm_eventlog_write_event(s->log, &ev) != 0 ? -1 : 0;
+}
+
+/* Sends cloud frames k of the recording with utime <= limit_us (recording
+ * clock) at their own deadlines; seq = k, utime = the sending time. */
+static int send_clouds(sink_t *s, clouds_t *cl, int64_t pass_off_us, int64_t limit_us, int64_t t0, double tscale,
+                       int64_t wall0_us)
+{
+  static mimic_point_cloud_t m; /* 320 KB of fixed arrays: not on the stack */
+  const mm_rgbdrec_t *r = &cl->set.rec[cl->rec];
+  while (cl->next < r->n_frames && r->utime[cl->next] <= limit_us && !stop_flag) {
+    int k = cl->next++;
+    int64_t rel_us = pass_off_us + r->utime[k];
+    int64_t due_ns = t0 + (int64_t)((double)rel_us * 1000.0 * tscale), stamp_us;
+    if (s->lcm) {
+      while (tscale > 0 && !stop_flag && clock_ns(CLOCK_MONOTONIC) < due_ns)
+        sleep_until(due_ns);
+      stamp_us = clock_ns(CLOCK_REALTIME) / 1000;
+    } else {
+      stamp_us = wall0_us + (int64_t)((double)rel_us * tscale);
+    }
+    mm_cloud_point_t *pts = NULL;
+    int n = 0;
+    char err[512];
+    if (mm_rgbdrec_read(&cl->set, cl->rec, k, &pts, &n, err, sizeof err)) {
+      fprintf(stderr, "mimic replay: %s\n", err);
+      return -1;
+    }
+    if (n > MIMIC_POINT_CLOUD_T_MAX_POINTS) {
+      fprintf(stderr, "mimic replay: cloud frame %d: %d points, the message holds %d: the rest are dropped\n", k,
+              n, MIMIC_POINT_CLOUD_T_MAX_POINTS);
+      n = MIMIC_POINT_CLOUD_T_MAX_POINTS;
+    }
+    for (int i = 0; i < n; i++) {
+      m.xyz[i][0] = pts[i].x, m.xyz[i][1] = pts[i].y, m.xyz[i][2] = pts[i].z;
+      m.rgb[i] = (int32_t)(((uint32_t)pts[i].r << 16) | ((uint32_t)pts[i].g << 8) | pts[i].b);
+    }
+    free(pts);
+    m.utime = stamp_us;
+    m.seq = k;
+    m.person_id = 0;
+    m.frame = (char *)"camera";
+    m.num_points = n;
+    if (s->lcm && mimic_point_cloud_t_publish(s->lcm, cl->channel, &m) != 0)
+      cl->errors++;
+    if (s->log) {
+      int len = mimic_point_cloud_t_encode(cl->buf, 0, cl->buflen, &m);
+      if (log_event(s, cl->channel, stamp_us, cl->buf, len))
+        return -1;
+    }
+    cl->sent++;
+  }
+  return 0;
+}
 
 static int open_lcm(const char *url, bool allow_udpm, sink_t *s)
 {
@@ -119,11 +200,15 @@ MM_CMD(replay, "publish a recording (UTKinect, ASF/AMC, BVH, SPL) as SKELETON at
     {"log", required_argument, 0, 'o'},    {"json", no_argument, 0, 'j'},
     {"labels", required_argument, 0, 'l'}, {"asf", required_argument, 0, 'a'},
     {"allow-udpm", no_argument, 0, 'U'},   {"help", no_argument, 0, 'h'},
+    {"clouds", required_argument, 0, 'C'}, {"cloud-channel", required_argument, 0, 'K'},
     {0, 0, 0, 0},
   };
   mm_rec_opts_t o = {0};
   int fmt = MM_FMT_AUTO, c;
-  const char *url = NULL, *channel = "SKELETON", *log_path = NULL;
+  const char *url = NULL, *channel = "SKELETON", *log_path = NULL, *clouds_dir = NULL;
+  static clouds_t cl;
+  memset(&cl, 0, sizeof cl);
+  cl.channel = "POINT_CLOUD";
   double speed = 1.0;
   bool loop = false, json = false, allow_udpm = false;
   optind = 1;
@@ -150,6 +235,8 @@ MM_CMD(replay, "publish a recording (UTKinect, ASF/AMC, BVH, SPL) as SKELETON at
     case 'l': o.labels_path = optarg; break;
     case 'a': o.asf_path = optarg; break;
     case 'U': allow_udpm = true; break;
+    case 'C': clouds_dir = optarg; break;
+    case 'K': cl.channel = optarg; break;
     case 'h': usage(stdout); return 0;
     default: usage(stderr); return 2;
     }
@@ -164,6 +251,29 @@ MM_CMD(replay, "publish a recording (UTKinect, ASF/AMC, BVH, SPL) as SKELETON at
   if (mm_rec_load(argv[optind], (mm_rec_fmt_t)fmt, &o, &rec, err, sizeof err) < 0) {
     fprintf(stderr, "mimic replay: %s\n", err);
     return 1;
+  }
+  if (clouds_dir) {
+    if (mm_rgbdrec_open(clouds_dir, &cl.set, err, sizeof err) ||
+        (cl.rec = mm_rgbdrec_find(&cl.set, rec.seq_name)) < 0) {
+      if (cl.set.rec)
+        snprintf(err, sizeof err, "%s: no RGB-D recording named %s (recordings.txt)", clouds_dir, rec.seq_name);
+      fprintf(stderr, "mimic replay: %s\n", err);
+      mm_rgbdrec_close(&cl.set);
+      mm_rec_free(&rec);
+      return 1;
+    }
+    if (rec.segment[0]) {
+      fprintf(stderr, "mimic replay: --clouds replays whole recordings (not with --segment)\n");
+      mm_rgbdrec_close(&cl.set);
+      mm_rec_free(&rec);
+      return 2;
+    }
+    mimic_point_cloud_t *probe = calloc(1, sizeof *probe);
+    if (probe)
+      probe->frame = (char *)"camera"; /* the size LCM computes includes the string */
+    cl.buflen = probe ? mimic_point_cloud_t_encoded_size(probe) + 64 : 0;
+    free(probe);
+    cl.buf = malloc((size_t)cl.buflen + 1);
   }
   sink_t s = {0};
   s.channel = channel;
@@ -205,7 +315,14 @@ MM_CMD(replay, "publish a recording (UTKinect, ASF/AMC, BVH, SPL) as SKELETON at
   int pub_run = 0;
   for (int64_t pass = 0; !stop_flag && (pass == 0 || loop); pass++) {
     passes++;
+    cl.next = 0;
     for (int i = 0; i < rec.n_frames && !stop_flag; i++) {
+      /* the clouds recorded up to this skeleton frame go first */
+      if (clouds_dir && send_clouds(&s, &cl, pass * pass_us, rec.frames[i].utime, t0, tscale, wall0_us)) {
+        rc = 1;
+        stop_flag = 1;
+        break;
+      }
       int64_t rel_us = pass * pass_us + rec.frames[i].utime;
       int64_t due_ns = t0 + (int64_t)((double)rel_us * 1000.0 * tscale);
       int64_t stamp_us;
@@ -254,6 +371,8 @@ MM_CMD(replay, "publish a recording (UTKinect, ASF/AMC, BVH, SPL) as SKELETON at
       }
       sent++;
     }
+    if (clouds_dir && !stop_flag && send_clouds(&s, &cl, pass * pass_us, INT64_MAX, t0, tscale, wall0_us))
+      rc = 1;
   }
   /* Live: the wall time it took; log only: the span of the log's timestamps. */
   double dur = s.lcm ? (double)(clock_ns(CLOCK_MONOTONIC) - t0) * 1e-9 : (double)(last_us - first_us) * 1e-6;
@@ -279,6 +398,10 @@ MM_CMD(replay, "publish a recording (UTKinect, ASF/AMC, BVH, SPL) as SKELETON at
     json_object_set_new(j, "publish_errors", json_integer(pub_errors));
     json_object_set_new(j, "interrupted", json_boolean(stop_flag != 0));
     if (log_path) json_object_set_new(j, "log", json_string(log_path));
+    if (clouds_dir) {
+      json_object_set_new(j, "clouds_sent", json_integer(cl.sent));
+      json_object_set_new(j, "cloud_publish_errors", json_integer(cl.errors));
+    }
     char *txt = json_dumps(j, JSON_COMPACT | JSON_REAL_PRECISION(8));
     if (txt) printf("%s\n", txt);
     free(txt);
@@ -286,6 +409,14 @@ MM_CMD(replay, "publish a recording (UTKinect, ASF/AMC, BVH, SPL) as SKELETON at
   } else {
     printf("replayed %lld frames of %s in %.3f s (%s%s%s)\n", (long long)sent, rec.path, dur,
            url ? url : "", url && log_path ? ", " : "", log_path ? log_path : "");
+  }
+  if (clouds_dir) {
+    if (cl.errors) {
+      fprintf(stderr, "mimic replay: %lld cloud publish errors\n", (long long)cl.errors);
+      rc = 1;
+    }
+    mm_rgbdrec_close(&cl.set);
+    free(cl.buf);
   }
   free(s.buf);
   mm_rec_free(&rec);
