@@ -4,6 +4,18 @@
 #include <string.h>
 #include "mm_error.h"
 
+/* SSE2 is part of x86-64: the candidate scans use it there (movemask
+ * compaction, masked minimum); elsewhere, or with MM_FLOW_NO_SIMD, the
+ * scalar loops compute the same values in the same order. */
+#if defined(__SSE2__) && !defined(MM_FLOW_NO_SIMD)
+#define MM_FLOW_SSE2 1
+#include <emmintrin.h>
+#else
+#define MM_FLOW_SSE2 0
+#endif
+#define MM_FLOW_SIMD 4 /* floats per vector: the padding of the scan lists */
+#define MM_FLOW_ALIGN _Alignas(16)
+
 void mm_flow_defaults(mm_flow_cfg_t *cfg)
 {
   cfg->leaf = 0.02f;
@@ -29,10 +41,11 @@ size_t mm_flow_work_size(const mm_flow_cfg_t *cfg, int cap)
          2 * (align16(c * sizeof(mm_cloud_point_t)) + align16(3 * c * sizeof(float)) +
               align16(mm_kd_work_size(cap))) +
          3 * align16(c * sizeof(int32_t)) + align16(c * sizeof(float)) +
-         /* a tile's candidates x y z index (padded to whole chunks); a query's
-            candidates within its bound (slot, distance) and ring (HSV, key, copy) */
-         4 * align16((c + MM_FLOW_CHUNK) * sizeof(float)) + 9 * align16(c * sizeof(float)) + align16(c) +
-         align16(c * sizeof(int32_t)) + align16(c * sizeof(uint64_t));
+         /* a tile's candidates x y z index and HSV (padded to whole chunks),
+            the gathered ones (x y z index d2), a query's scan list (slot, d2,
+            HSV distance, bin; padded), shell bytes and ring keys */
+         11 * align16((c + MM_FLOW_CHUNK) * sizeof(float)) + 5 * align16(c * sizeof(float)) + align16(c) +
+         align16(c * sizeof(uint64_t));
 }
 
 static void *carve(unsigned char **p, size_t n)
@@ -77,15 +90,17 @@ int mm_flow_init(mm_flow_t *f, const mm_flow_cfg_t *cfg, int cap, void *work, si
   f->cz = (float *)carve(&p, cp * sizeof(float));
   f->cidx = (int32_t *)carve(&p, cp * sizeof(float));
   for (int i = 0; i < 3; i++)
-    f->ch[i] = (float *)carve(&p, (size_t)cap * sizeof(float));
+    f->ch[i] = (float *)carve(&p, cp * sizeof(float));
   f->gx = (float *)carve(&p, (size_t)cap * sizeof(float));
   f->gy = (float *)carve(&p, (size_t)cap * sizeof(float));
   f->gz = (float *)carve(&p, (size_t)cap * sizeof(float));
   f->gidx = (int32_t *)carve(&p, (size_t)cap * sizeof(int32_t));
   f->gd = (float *)carve(&p, (size_t)cap * sizeof(float));
-  f->cd = (float *)carve(&p, (size_t)cap * sizeof(float));
+  f->cd = (float *)carve(&p, cp * sizeof(float));
+  f->sh = (float *)carve(&p, cp * sizeof(float));
   f->sb = (uint8_t *)carve(&p, (size_t)cap);
-  f->sj = (int32_t *)carve(&p, (size_t)cap * sizeof(int32_t));
+  f->sj = (int32_t *)carve(&p, cp * sizeof(int32_t));
+  f->sbin = (int32_t *)carve(&p, cp * sizeof(int32_t));
   f->kring = (uint64_t *)carve(&p, (size_t)cap * sizeof(uint64_t));
   mm_flow_reset(f);
   return 0;
@@ -226,6 +241,147 @@ static int match_one_tree(const mm_kdtree_t *tb, const float q[3], int k, const 
   return bk == UINT64_MAX ? -1 : (int)(uint32_t)bk;
 }
 
+/* A tile's candidates: coordinates and HSV cone colours, structure of
+ * arrays padded to whole chunks (16-byte aligned). */
+typedef struct {
+  const float *x, *y, *z, *h0, *h1, *h2;
+} cand_t;
+
+/* Candidates [0, nend) within u2 of q: their slots, d2, HSV distances to hq
+ * and d2 bins (min(d2 * scale, MM_FLOW_BINS - 1) truncated: monotonic in
+ * d2), counted into cnt. The lists are padded with MM_FLOW_SIMD entries of
+ * bin MM_FLOW_BINS (neither below nor in any bin) for whole-vector reads.
+ * Distances are mm_kd_d2's expression, in its order: bit-identical. */
+static int scan_candidates(const cand_t *c, int nend, const float q[3], const float hq[3], float u2,
+                           float scale, int32_t *sj, float *sd, float *sh, int32_t *sbin, int *cnt)
+{
+  int ns = 0;
+  const float maxb = (float)(MM_FLOW_BINS - 1);
+#if MM_FLOW_SSE2
+  const __m128 qx = _mm_set1_ps(q[0]), qy = _mm_set1_ps(q[1]), qz = _mm_set1_ps(q[2]);
+  const __m128 h0 = _mm_set1_ps(hq[0]), h1 = _mm_set1_ps(hq[1]), h2 = _mm_set1_ps(hq[2]);
+  const __m128 vu2 = _mm_set1_ps(u2), vsc = _mm_set1_ps(scale), vmx = _mm_set1_ps(maxb);
+  for (int j0 = 0; j0 < nend; j0 += 4) {
+    const __m128 dx = _mm_sub_ps(_mm_load_ps(c->x + j0), qx);
+    const __m128 dy = _mm_sub_ps(_mm_load_ps(c->y + j0), qy);
+    const __m128 dz = _mm_sub_ps(_mm_load_ps(c->z + j0), qz);
+    const __m128 d = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+    unsigned mk = (unsigned)_mm_movemask_ps(_mm_cmple_ps(d, vu2));
+    if (!mk)
+      continue;
+    const __m128 e0 = _mm_sub_ps(_mm_load_ps(c->h0 + j0), h0);
+    const __m128 e1 = _mm_sub_ps(_mm_load_ps(c->h1 + j0), h1);
+    const __m128 e2 = _mm_sub_ps(_mm_load_ps(c->h2 + j0), h2);
+    const __m128 hs = _mm_add_ps(_mm_add_ps(_mm_mul_ps(e0, e0), _mm_mul_ps(e1, e1)), _mm_mul_ps(e2, e2));
+    const __m128i bi = _mm_cvttps_epi32(_mm_min_ps(_mm_mul_ps(d, vsc), vmx));
+    MM_FLOW_ALIGN float dv[4], hv[4];
+    MM_FLOW_ALIGN int32_t bv[4];
+    _mm_store_ps(dv, d);
+    _mm_store_ps(hv, hs);
+    _mm_store_si128((__m128i *)(void *)bv, bi);
+    do {
+      const int t = __builtin_ctz(mk);
+      mk &= mk - 1;
+      sj[ns] = j0 + t;
+      sd[ns] = dv[t];
+      sh[ns] = hv[t];
+      sbin[ns] = bv[t];
+      cnt[bv[t]]++;
+      ns++;
+    } while (mk);
+  }
+#else
+  for (int j0 = 0; j0 < nend; j0 += MM_FLOW_CHUNK) {
+    float d[MM_FLOW_CHUNK];
+    int hit = 0;
+    for (int t = 0; t < MM_FLOW_CHUNK; t++) { /* fixed trip count: vectorisable */
+      const float dx = c->x[j0 + t] - q[0], dy = c->y[j0 + t] - q[1], dz = c->z[j0 + t] - q[2];
+      d[t] = dx * dx + dy * dy + dz * dz;
+    }
+    for (int t = 0; t < MM_FLOW_CHUNK; t++)
+      hit |= d[t] <= u2;
+    if (!hit)
+      continue;
+    for (int t = 0; t < MM_FLOW_CHUNK; t++) { /* branch-free compaction */
+      const int j = j0 + t;
+      const float e0 = c->h0[j] - hq[0], e1 = c->h1[j] - hq[1], e2 = c->h2[j] - hq[2];
+      float b = d[t] * scale;
+      b = b < maxb ? b : maxb;
+      const int in = d[t] <= u2;
+      sj[ns] = j;
+      sd[ns] = d[t];
+      sh[ns] = e0 * e0 + e1 * e1 + e2 * e2;
+      sbin[ns] = (int32_t)b;
+      cnt[(int32_t)b] += in;
+      ns += in;
+    }
+  }
+#endif
+  for (int t = 0; t < MM_FLOW_SIMD; t++) {
+    sj[ns + t] = 0;
+    sd[ns + t] = sh[ns + t] = 0.0f;
+    sbin[ns + t] = MM_FLOW_BINS;
+  }
+  return ns;
+}
+
+/* Over the scanned entries of bins below bstar: the HSV minimum *bh and,
+ * among the entries at that minimum, the smallest (d2, index) key *bk
+ * (UINT64_MAX, INFINITY when there are none): eq. 2.1's argmin with its tie
+ * rule. The keys of bin bstar go to ring; returns their count. */
+static int hsv_min_below(int ns, int bstar, const int32_t *sj, const float *sd, const float *sh,
+                         const int32_t *sbin, const int32_t *cidx, uint64_t *ring, float *bh, uint64_t *bk)
+{
+  int nr = 0;
+  uint64_t best = UINT64_MAX;
+#if MM_FLOW_SSE2
+  const __m128i vb = _mm_set1_epi32(bstar);
+  const __m128 vinf = _mm_set1_ps(INFINITY);
+  __m128 vmin = vinf;
+  for (int s = 0; s < ns; s += 4) {
+    const __m128 lo = _mm_castsi128_ps(_mm_cmplt_epi32(_mm_load_si128((const __m128i *)(const void *)(sbin + s)), vb));
+    const __m128 h = _mm_or_ps(_mm_and_ps(lo, _mm_load_ps(sh + s)), _mm_andnot_ps(lo, vinf));
+    vmin = _mm_min_ps(vmin, h);
+  }
+  vmin = _mm_min_ps(vmin, _mm_shuffle_ps(vmin, vmin, _MM_SHUFFLE(1, 0, 3, 2)));
+  vmin = _mm_min_ps(vmin, _mm_shuffle_ps(vmin, vmin, _MM_SHUFFLE(2, 3, 0, 1)));
+  const float m = _mm_cvtss_f32(vmin);
+  const __m128 vm = _mm_set1_ps(m);
+  for (int s = 0; s < ns; s += 4) {
+    const __m128i b = _mm_load_si128((const __m128i *)(const void *)(sbin + s));
+    unsigned at = (unsigned)_mm_movemask_ps(
+        _mm_and_ps(_mm_castsi128_ps(_mm_cmplt_epi32(b, vb)), _mm_cmpeq_ps(_mm_load_ps(sh + s), vm)));
+    unsigned in = (unsigned)_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(b, vb)));
+    while (at) {
+      const int i = s + __builtin_ctz(at);
+      at &= at - 1;
+      const uint64_t key = hit_key(sd[i], cidx[sj[i]]);
+      best = key < best ? key : best;
+    }
+    while (in) {
+      const int i = s + __builtin_ctz(in);
+      in &= in - 1;
+      ring[nr++] = hit_key(sd[i], cidx[sj[i]]);
+    }
+  }
+  *bh = best == UINT64_MAX ? INFINITY : m;
+#else
+  float m = INFINITY;
+  for (int i = 0; i < ns; i++) {
+    if (sbin[i] > bstar)
+      continue;
+    const uint64_t key = hit_key(sd[i], cidx[sj[i]]);
+    if (sbin[i] == bstar)
+      ring[nr++] = key;
+    else if (hk_less(sh[i], key, m, best))
+      m = sh[i], best = key;
+  }
+  *bh = m;
+#endif
+  *bk = best;
+  return nr;
+}
+
 /* The same matches as match() (eq. 2.1 with its tie rule), computed per tile:
  * the queries of one leaf of cloud a's tree share one candidate list from
  * cloud b. With c the centre of the tile's box, rk the distance of c's K-th
@@ -250,11 +406,12 @@ static void match_tiled(mm_flow_t *f, int a, int b, int32_t *m, const int32_t *n
   const int k = f->cfg.k < tb->n ? f->cfg.k : tb->n;
   const float *ax = ta->xyz, *ay = ax + ta->stride, *az = ay + ta->stride;
   const float *hsv_a = f->hsv[a], *hsv_b = f->hsv[b];
-  float *cx = f->cx, *cy = f->cy, *cz = f->cz, *sd = f->cd;
+  float *cx = f->cx, *cy = f->cy, *cz = f->cz, *sd = f->cd, *sh = f->sh;
   float *gx = f->gx, *gy = f->gy, *gz = f->gz, *gd = f->gd;
   float *ch0 = f->ch[0], *ch1 = f->ch[1], *ch2 = f->ch[2];
   int32_t *cidx = f->cidx, *sj = f->sj, *gidx = f->gidx;
   uint8_t *sb = f->sb;
+  int32_t *sbin = f->sbin;
   uint64_t *rk_keys = f->kring;
   mm_kd_hit_t h[MM_FLOW_MAX_K];
   float lk = -1.0f, lq[3] = {0.0f, 0.0f, 0.0f}; /* the last query's K-th and position */
@@ -326,7 +483,7 @@ static void match_tiled(mm_flow_t *f, int a, int b, int32_t *m, const int32_t *n
     /* pad to whole chunks with far-away sentinels (never within a bound) */
     const int ncp = (nc + MM_FLOW_CHUNK - 1) / MM_FLOW_CHUNK * MM_FLOW_CHUNK;
     for (int j = nc; j < ncp; j++)
-      cx[j] = cy[j] = cz[j] = 1e18f, cidx[j] = -1;
+      cx[j] = cy[j] = cz[j] = 1e18f, cidx[j] = -1, ch0[j] = ch1[j] = ch2[j] = 0.0f;
     /* the tile's queries as a greedy nearest-neighbour chain, so that the
      * previous query's exact K-th distance gives a tight bound (kth(q') +
      * |q - q'|) */
@@ -378,66 +535,30 @@ static void match_tiled(mm_flow_t *f, int a, int b, int32_t *m, const int32_t *n
       int shl = (int)(lim * lim * sscale);
       shl = shl < MM_FLOW_SHELLS - 1 ? shl : MM_FLOW_SHELLS - 1;
       const int nend = (start[shl + 1] + MM_FLOW_CHUNK - 1) / MM_FLOW_CHUNK * MM_FLOW_CHUNK;
-      /* 1. candidates within u(q) */
-      int ns = 0;
-      for (int j0 = 0; j0 < nend; j0 += MM_FLOW_CHUNK) {
-        float d[MM_FLOW_CHUNK];
-        int hit = 0;
-        for (int t = 0; t < MM_FLOW_CHUNK; t++) {
-          float dx = cx[j0 + t] - q[0], dy = cy[j0 + t] - q[1], dz = cz[j0 + t] - q[2];
-          d[t] = dx * dx + dy * dy + dz * dz;
-        }
-        for (int t = 0; t < MM_FLOW_CHUNK; t++)
-          hit |= d[t] <= u2;
-        if (!hit)
-          continue;
-        for (int t = 0; t < MM_FLOW_CHUNK; t++) { /* branch-free compaction */
-          sj[ns] = j0 + t;
-          sd[ns] = d[t];
-          ns += d[t] <= u2;
-        }
-      }
+      /* 1. candidates within u(q), with their d2 histogram bins (MM_FLOW_BINS
+       * equal steps of [0, u^2]: equal areas on a surface, so even counts)
+       * and HSV distances */
+      int cnt[MM_FLOW_BINS] = {0};
+      const float scale = (float)MM_FLOW_BINS / u2;
+      const cand_t cd = {cx, cy, cz, ch0, ch1, ch2};
+      const int ns = scan_candidates(&cd, nend, q, hq, u2, scale, sj, sd, sh, sbin, cnt);
       if (ns < k) { /* cannot happen by the bound; kept exact regardless */
         m[qi] = match_one_tree(tb, q, k, hq, hsv_b);
         pk = -1.0f;
         continue;
       }
-      /* 2. the K-th by a histogram of d2 in MM_FLOW_BINS equal steps of
-       * [0, u^2] (equal areas on a surface, so even counts): the bin map is
-       * monotonic in d2, so the K nearest are every point of the bins below
-       * the one where the count reaches K, plus the `want` smallest keys of
-       * that bin (a handful: sorted directly) */
-      int cnt[MM_FLOW_BINS] = {0};
-      const float scale = (float)MM_FLOW_BINS / u2;
-      for (int s2 = 0; s2 < ns; s2++) {
-        int bi = (int)(sd[s2] * scale);
-        bi = bi < MM_FLOW_BINS - 1 ? bi : MM_FLOW_BINS - 1;
-        sb[s2] = (uint8_t)bi;
-        cnt[bi]++;
-      }
+      /* 2. the K-th: the bin map is monotonic in d2, so the K nearest are every
+       * point of the bins below the one where the count reaches K, plus the
+       * `want` smallest keys of that bin (a handful: sorted directly) */
       int bstar = 0, below = 0;
       while (below + cnt[bstar] < k)
         below += cnt[bstar++];
       const int want = k - below; /* 1..cnt[bstar] */
-      float bh = INFINITY;
-      uint64_t bk = UINT64_MAX;
-      int nr = 0;
-      for (int s2 = 0; s2 < ns; s2++) {
-        if (sb[s2] > bstar)
-          continue;
-        const int slot = sj[s2];
-        if (sb[s2] == bstar) {
-          rk_keys[nr++] = hit_key(sd[s2], cidx[slot]);
-          continue;
-        }
-        float e0 = ch0[slot] - hq[0], e1 = ch1[slot] - hq[1], e2 = ch2[slot] - hq[2];
-        float hs = e0 * e0 + e1 * e1 + e2 * e2;
-        if (hs <= bh) { /* the key only matters from here on */
-          uint64_t key = hit_key(sd[s2], cidx[slot]);
-          if (hk_less(hs, key, bh, bk))
-            bh = hs, bk = key;
-        }
-      }
+      /* 3. eq. 2.1 over the bins below: the HSV minimum, ties to the smaller
+       * (d2, index) key; the ring (bin bstar) keys aside */
+      float bh;
+      uint64_t bk;
+      int nr = hsv_min_below(ns, bstar, sj, sd, sh, sbin, cidx, rk_keys, &bh, &bk);
       if (want < nr) {
         if (nr <= 16) { /* insertion sort: the bin is small */
           for (int r = 1; r < nr; r++) {

@@ -83,7 +83,9 @@ typedef struct {
   float *gd;              /* their squared distances to the tile centre */
   int32_t *sj;            /* a query's candidates within its bound: slots ... */
   float *cd;              /* ... and distances */
-  uint8_t *sb;            /* ... and their d2 histogram bins */
+  float *sh;              /* ... and HSV distances ... */
+  int32_t *sbin;          /* ... and d2 histogram bins (padded lists) */
+  uint8_t *sb;            /* the gathered candidates' distance shells */
   uint64_t *kring;        /* the (d2, idx) keys of the bin holding the K-th */
   mm_flow_stats_t stats;
 } mm_flow_t;
