@@ -15,6 +15,9 @@
 #endif
 #define MM_FLOW_SIMD 4 /* floats per vector: the padding of the scan lists */
 #define MM_FLOW_ALIGN _Alignas(16)
+#ifndef MM_FLOW_GUESS
+#define MM_FLOW_GUESS 0.5f
+#endif
 
 void mm_flow_defaults(mm_flow_cfg_t *cfg)
 {
@@ -413,7 +416,6 @@ static void match_tiled(mm_flow_t *f, int a, int b, int32_t *m, const int32_t *n
   uint8_t *sb = f->sb;
   int32_t *sbin = f->sbin;
   uint64_t *rk_keys = f->kring;
-  mm_kd_hit_t h[MM_FLOW_MAX_K];
   float lk = -1.0f, lq[3] = {0.0f, 0.0f, 0.0f}; /* the last query's K-th and position */
   for (int ni = 0; ni < ta->n_nodes; ni++) {
     const mm_kd_node_t *nd = &ta->nodes[ni];
@@ -443,17 +445,14 @@ static void match_tiled(mm_flow_t *f, int a, int b, int32_t *m, const int32_t *n
       float d2 = mm_kd_d2(q, c);
       hd2 = d2 > hd2 ? d2 : hd2;
     }
-    /* c's K nearest, bounded by the last query's (exact when it finds K) */
-    int nh = -1;
+    /* c's K-th distance, bounded by the last query's (exact when it finds K) */
+    float kc = -1.0f;
     if (lk >= 0.0f) {
       float r = (sqrtf(lk) + sqrtf(mm_kd_d2(c, lq))) * 1.001f + 1e-6f;
-      nh = mm_kd_knn_within(tb, c, k, r * r, h);
+      kc = mm_kd_kth_d2(tb, c, k, r * r);
     }
-    if (nh != k)
-      nh = mm_kd_knn_set(tb, c, k, h);
-    float kc = 0.0f;
-    for (int j = 0; j < nh; j++)
-      kc = h[j].d2 > kc ? h[j].d2 : kc;
+    if (kc < 0.0f)
+      kc = mm_kd_kth_d2(tb, c, k, INFINITY);
     const float rk = sqrtf(kc);
     const float rr = (rk + 2.0f * sqrtf(hd2)) * 1.001f + 1e-6f;
     const float rr2 = rr * rr;
@@ -522,26 +521,36 @@ static void match_tiled(mm_flow_t *f, int a, int b, int32_t *m, const int32_t *n
         continue;
       const float q[3] = {pa[qi].x, pa[qi].y, pa[qi].z};
       const float *hq = &hsv_a[3 * qi];
-      float dc = sqrtf(mm_kd_d2(q, c));
-      float u = rk + dc;
+      const float dc = sqrtf(mm_kd_d2(q, c));
+      /* ub bounds kth(q) for sure; ug is a tighter guess tried first: when
+       * at least K candidates lie within it, the K nearest all do (exact),
+       * and the scan is shorter and holds fewer points; else rescan with ub */
+      float ub = rk + dc, ug = ub;
       if (pk >= 0.0f) {
-        float sp = sqrtf(pk), dp = sqrtf(mm_kd_d2(q, prev));
-        u = sp + dp < u ? sp + dp : u;
+        const float sp = sqrtf(pk), dp = sqrtf(mm_kd_d2(q, prev));
+        ub = sp + dp < ub ? sp + dp : ub;
+        ug = sp + MM_FLOW_GUESS * dp < ub ? sp + MM_FLOW_GUESS * dp : ub;
       }
-      u = u * 1.001f + 1e-6f;
-      const float u2 = u * u;
-      /* the shells that can hold a point within u of q */
-      const float lim = (u + dc) * 1.001f + 1e-6f;
-      int shl = (int)(lim * lim * sscale);
-      shl = shl < MM_FLOW_SHELLS - 1 ? shl : MM_FLOW_SHELLS - 1;
-      const int nend = (start[shl + 1] + MM_FLOW_CHUNK - 1) / MM_FLOW_CHUNK * MM_FLOW_CHUNK;
-      /* 1. candidates within u(q), with their d2 histogram bins (MM_FLOW_BINS
-       * equal steps of [0, u^2]: equal areas on a surface, so even counts)
-       * and HSV distances */
-      int cnt[MM_FLOW_BINS] = {0};
-      const float scale = (float)MM_FLOW_BINS / u2;
-      const cand_t cd = {cx, cy, cz, ch0, ch1, ch2};
-      const int ns = scan_candidates(&cd, nend, q, hq, u2, scale, sj, sd, sh, sbin, cnt);
+      int cnt[MM_FLOW_BINS], ns;
+      float u2, scale;
+      for (int pass = 0;; pass++) {
+        const float u = (pass ? ub : ug) * 1.001f + 1e-6f;
+        u2 = u * u;
+        /* the shells that can hold a point within u of q */
+        const float lim = (u + dc) * 1.001f + 1e-6f;
+        int shl = (int)(lim * lim * sscale);
+        shl = shl < MM_FLOW_SHELLS - 1 ? shl : MM_FLOW_SHELLS - 1;
+        const int nend = (start[shl + 1] + MM_FLOW_CHUNK - 1) / MM_FLOW_CHUNK * MM_FLOW_CHUNK;
+        /* 1. candidates within u(q), with their d2 histogram bins (MM_FLOW_BINS
+         * equal steps of [0, u^2]: equal areas on a surface, so even counts)
+         * and HSV distances */
+        memset(cnt, 0, sizeof cnt);
+        scale = (float)MM_FLOW_BINS / u2;
+        const cand_t cd = {cx, cy, cz, ch0, ch1, ch2};
+        ns = scan_candidates(&cd, nend, q, hq, u2, scale, sj, sd, sh, sbin, cnt);
+        if (ns >= k || pass || !(ug < ub))
+          break;
+      }
       if (ns < k) { /* cannot happen by the bound; kept exact regardless */
         m[qi] = match_one_tree(tb, q, k, hq, hsv_b);
         pk = -1.0f;

@@ -293,6 +293,106 @@ int mm_kd_knn_within(const mm_kdtree_t *t, const float q[3], int k, float r2max,
   return knn_core(t, q, k, hits, 0, r2max);
 }
 
+/* k-th smallest of a[0..n) (0 < k <= n): a[0..k) end up the k smallest, a[k-1] the k-th. */
+static float select_f(float *a, int n, int k)
+{
+  int l = 0, r = n - 1;
+  const int want = k - 1;
+  while (r > l) {
+    const float piv = a[l + (r - l) / 2];
+    int i = l, j = r;
+    while (i <= j) {
+      while (a[i] < piv)
+        i++;
+      while (piv < a[j])
+        j--;
+      if (i <= j) {
+        float x = a[i];
+        a[i] = a[j];
+        a[j] = x;
+        i++;
+        j--;
+      }
+    }
+    if (want <= j)
+      r = j;
+    else if (want >= i)
+      l = i;
+    else
+      break;
+  }
+  float m = a[0];
+  for (int i = 1; i < k; i++)
+    m = a[i] > m ? a[i] : m;
+  return m;
+}
+
+float mm_kd_kth_d2(const mm_kdtree_t *t, const float q[3], int k, float r2max)
+{
+  if (!t || !q || k <= 0 || k > MM_KD_KTH_MAX || t->n < k)
+    return -1.0f;
+  /* the candidates' d2 below the running K-th (tau) pile up in buf; when it
+   * fills, a selection keeps the K smallest and lowers tau */
+  float buf[2 * MM_KD_KTH_MAX + MM_KD_LEAF]; /* a leaf appends at most MM_KD_LEAF past cap */
+  const int cap = 2 * k;
+  int nb = 0, full = 0;
+  float tau = r2max;
+  kd_frame_t stack[MM_KD_MAX_DEPTH + 1];
+  int sp = 0;
+  stack[sp].node = 0;
+  stack[sp].rd = 0.0f;
+  stack[sp].off[0] = stack[sp].off[1] = stack[sp].off[2] = 0.0f;
+  sp++;
+  while (sp > 0) {
+    kd_frame_t fr = stack[--sp];
+    if (fr.rd > tau)
+      continue;
+    int ni = fr.node;
+    for (;;) {
+      const mm_kd_node_t *nd = &t->nodes[ni];
+      if (nd->left < 0) {
+        for (int lo = nd->lo; lo < nd->hi; lo += MM_KD_LEAF) {
+          float d2s[MM_KD_LEAF];
+          const float *xs = t->xyz + lo, *ys = xs + t->stride, *zs = ys + t->stride;
+          const int m = nd->hi - lo < MM_KD_LEAF ? nd->hi - lo : MM_KD_LEAF;
+          for (int i = 0; i < MM_KD_LEAF; i++) {
+            float dx = xs[i] - q[0], dy = ys[i] - q[1], dz = zs[i] - q[2];
+            d2s[i] = dx * dx + dy * dy + dz * dz;
+          }
+          for (int i = 0; i < m; i++) { /* branch-free append */
+            buf[nb] = d2s[i];
+            nb += full ? d2s[i] < tau : d2s[i] <= tau;
+          }
+          if (nb >= (full ? cap : k)) {
+            tau = select_f(buf, nb, k);
+            nb = k;
+            full = 1;
+          }
+        }
+        break;
+      }
+      float diff = q[nd->dim] - nd->split;
+      int near = diff < 0.0f ? nd->left : nd->left + 1;
+      int far = diff < 0.0f ? nd->left + 1 : nd->left;
+      float old = fr.off[nd->dim];
+      float rd = fr.rd - old * old + diff * diff;
+      if (rd <= tau) {
+        kd_frame_t *f2 = &stack[sp++];
+        f2->node = far;
+        f2->rd = rd;
+        f2->off[0] = fr.off[0];
+        f2->off[1] = fr.off[1];
+        f2->off[2] = fr.off[2];
+        f2->off[nd->dim] = diff;
+      }
+      ni = near;
+    }
+  }
+  if (nb < k)
+    return -1.0f;
+  return select_f(buf, nb, k);
+}
+
 int mm_kd_radius(const mm_kdtree_t *t, const float q[3], float r2, mm_kd_hit_t *hits, int cap)
 {
   if (!t || !q || (cap > 0 && !hits) || cap < 0)

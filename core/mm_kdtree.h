@@ -71,6 +71,12 @@ int mm_kd_knn_set(const mm_kdtree_t *t, const float q[3], int k, mm_kd_hit_t *hi
  * outside the bound); fewer means the bound was too tight. A good bound for
  * a query q' after q: (sqrt(kth_d2(q)) + |q - q'|)^2 (triangle inequality). */
 int mm_kd_knn_within(const mm_kdtree_t *t, const float q[3], int k, float r2max, mm_kd_hit_t *hits);
+/* The k-th smallest squared distance from q (k <= MM_KD_KTH_MAX), counting
+ * only points within sqrt(r2max) (INFINITY: all): the largest d2 of
+ * mm_kd_knn's result, without building the set. -1 when fewer than k
+ * points are within the bound (or on bad arguments). */
+#define MM_KD_KTH_MAX 256
+float mm_kd_kth_d2(const mm_kdtree_t *t, const float q[3], int k, float r2max);
 /* Up to cap points within sqrt(r2) of q (unordered). Returns the number
  * found in total (may exceed cap; only cap are written). */
 int mm_kd_radius(const mm_kdtree_t *t, const float q[3], float r2, mm_kd_hit_t *hits, int cap);

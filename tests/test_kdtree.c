@@ -4,6 +4,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <cmocka.h>
+#include <math.h>
 #include <stdlib.h>
 #include "mm_error.h"
 #include "mm_kdtree.h"
@@ -67,6 +68,14 @@ static void check_queries(fix_t *f, int n, mm_rand_t *r, int nq, int k)
     }
     assert_int_equal(na, nb);
     assert_int_equal(na, k < n ? k : n);
+    /* the K-th distance alone: exactly the brute force's last, unbounded or
+     * bounded at it; just under it too few points qualify */
+    if (nb == k) {
+      assert_true(mm_kd_kth_d2(&f->t, p, k, INFINITY) == b[nb - 1].d2);
+      assert_true(mm_kd_kth_d2(&f->t, p, k, b[nb - 1].d2) == b[nb - 1].d2);
+      if (b[nb - 1].d2 > 0.0f)
+        assert_true(mm_kd_kth_d2(&f->t, p, k, b[nb - 1].d2 * 0.999f) == -1.0f);
+    }
     for (int i = 0; i < na; i++) {
       assert_int_equal(a[i].idx, b[i].idx);
       assert_true(a[i].d2 == b[i].d2);
@@ -121,6 +130,7 @@ static void test_random_matches_brute(void **st)
   assert_int_equal(mm_kd_build(&f.t, f.pts, n), 0);
   check_queries(&f, n, &r, 400, 50);
   check_queries(&f, n, &r, 100, 1);
+  check_queries(&f, n, &r, 50, 64); /* the buffer's selections run more often */
   fix_free(&f);
 }
 
@@ -173,6 +183,12 @@ static void test_small_and_errors(void **st)
   assert_int_equal(mm_kd_knn(&g.t, q, 50, hh), 50);
   for (int i = 0; i < 50; i++)
     assert_int_equal(hh[i].idx, i); /* ties: lowest indices, ascending */
+  const float c0[3] = {0.5f, 0.25f, 1.0f};
+  assert_true(mm_kd_kth_d2(&g.t, q, 50, INFINITY) == hh[49].d2);
+  assert_true(mm_kd_kth_d2(&g.t, c0, 100, INFINITY) == 0.0f);
+  assert_true(mm_kd_kth_d2(&g.t, c0, 101, INFINITY) == -1.0f); /* more than n */
+  assert_true(mm_kd_kth_d2(&g.t, c0, 0, INFINITY) == -1.0f);
+  assert_true(mm_kd_kth_d2(&g.t, c0, MM_KD_KTH_MAX + 1, INFINITY) == -1.0f);
   fix_free(&g);
   char small[16];
   assert_int_equal(mm_kd_init(&f.t, 4, small, sizeof small), MM_EFULL);
