@@ -45,9 +45,9 @@ size_t mm_flow_work_size(const mm_flow_cfg_t *cfg, int cap)
               align16(mm_kd_work_size(cap))) +
          3 * align16(c * sizeof(int32_t)) + align16(c * sizeof(float)) +
          /* a tile's candidates x y z index and HSV (padded to whole chunks),
-            the gathered ones (x y z index d2), a query's scan list (slot, d2,
+            the gathered ones (tree slots), HSV in tree order (2 x 3), a query's scan list (slot, d2,
             HSV distance, bin; padded), shell bytes and ring keys */
-         11 * align16((c + MM_FLOW_CHUNK) * sizeof(float)) + 5 * align16(c * sizeof(float)) + align16(c) +
+         11 * align16((c + MM_FLOW_CHUNK) * sizeof(float)) + 7 * align16(c * sizeof(float)) + align16(c) +
          align16(c * sizeof(uint64_t));
 }
 
@@ -94,11 +94,10 @@ int mm_flow_init(mm_flow_t *f, const mm_flow_cfg_t *cfg, int cap, void *work, si
   f->cidx = (int32_t *)carve(&p, cp * sizeof(float));
   for (int i = 0; i < 3; i++)
     f->ch[i] = (float *)carve(&p, cp * sizeof(float));
-  f->gx = (float *)carve(&p, (size_t)cap * sizeof(float));
-  f->gy = (float *)carve(&p, (size_t)cap * sizeof(float));
-  f->gz = (float *)carve(&p, (size_t)cap * sizeof(float));
-  f->gidx = (int32_t *)carve(&p, (size_t)cap * sizeof(int32_t));
-  f->gd = (float *)carve(&p, (size_t)cap * sizeof(float));
+  f->gslot = (int32_t *)carve(&p, (size_t)cap * sizeof(int32_t));
+  for (int i = 0; i < 2; i++)
+    for (int d = 0; d < 3; d++)
+      f->th[i][d] = (float *)carve(&p, (size_t)cap * sizeof(float));
   f->cd = (float *)carve(&p, cp * sizeof(float));
   f->sh = (float *)carve(&p, cp * sizeof(float));
   f->sb = (uint8_t *)carve(&p, (size_t)cap);
@@ -410,9 +409,8 @@ static void match_tiled(mm_flow_t *f, int a, int b, int32_t *m, const int32_t *n
   const float *ax = ta->xyz, *ay = ax + ta->stride, *az = ay + ta->stride;
   const float *hsv_a = f->hsv[a], *hsv_b = f->hsv[b];
   float *cx = f->cx, *cy = f->cy, *cz = f->cz, *sd = f->cd, *sh = f->sh;
-  float *gx = f->gx, *gy = f->gy, *gz = f->gz, *gd = f->gd;
   float *ch0 = f->ch[0], *ch1 = f->ch[1], *ch2 = f->ch[2];
-  int32_t *cidx = f->cidx, *sj = f->sj, *gidx = f->gidx;
+  int32_t *cidx = f->cidx, *sj = f->sj, *gslot = f->gslot;
   uint8_t *sb = f->sb;
   int32_t *sbin = f->sbin;
   uint64_t *rk_keys = f->kring;
@@ -456,27 +454,24 @@ static void match_tiled(mm_flow_t *f, int a, int b, int32_t *m, const int32_t *n
     const float rk = sqrtf(kc);
     const float rr = (rk + 2.0f * sqrtf(hd2)) * 1.001f + 1e-6f;
     const float rr2 = rr * rr;
-    const int nc = mm_kd_gather(tb, c, rr2, gx, gy, gz, gidx, gd, tb->n);
-    /* order the candidates in MM_FLOW_SHELLS shells of |p - c|^2 (counting
-     * sort): a query q only needs the shells up to (u(q) + |q - c|)^2 */
-    int start[MM_FLOW_SHELLS + 1] = {0};
+    /* gathered with their shells of |p - c|^2 (MM_FLOW_SHELLS equal steps of
+     * [0, rr2]), then ordered by shell (counting sort): a query q only needs
+     * the shells up to (u(q) + |q - c|)^2 */
+    int start[MM_FLOW_SHELLS + 1];
+    const int nc = mm_kd_gather_shells(tb, c, rr2, MM_FLOW_SHELLS, gslot, sb, start + 1, tb->n);
     const float sscale = (float)MM_FLOW_SHELLS / rr2;
-    for (int j = 0; j < nc; j++) {
-      int sh = (int)(gd[j] * sscale);
-      sh = sh < MM_FLOW_SHELLS - 1 ? sh : MM_FLOW_SHELLS - 1;
-      sb[j] = (uint8_t)sh;
-      start[sh + 1]++;
-    }
+    start[0] = 0;
     for (int sh = 0; sh < MM_FLOW_SHELLS; sh++)
       start[sh + 1] += start[sh];
     {
       int pos[MM_FLOW_SHELLS];
       memcpy(pos, start, sizeof pos);
+      const float *bx = tb->xyz, *by = bx + tb->stride, *bz = by + tb->stride;
+      const float *t0 = f->th[b][0], *t1 = f->th[b][1], *t2 = f->th[b][2];
       for (int j = 0; j < nc; j++) {
-        int o = pos[sb[j]]++;
-        cx[o] = gx[j], cy[o] = gy[j], cz[o] = gz[j], cidx[o] = gidx[j];
-        const float *hb = &hsv_b[3 * gidx[j]]; /* colours beside, tile-local */
-        ch0[o] = hb[0], ch1[o] = hb[1], ch2[o] = hb[2];
+        const int o = pos[sb[j]]++, i = gslot[j];
+        cx[o] = bx[i], cy[o] = by[i], cz[o] = bz[i], cidx[o] = tb->perm[i];
+        ch0[o] = t0[i], ch1[o] = t1[i], ch2[o] = t2[i]; /* colours beside, tile-local */
       }
     }
     /* pad to whole chunks with far-away sentinels (never within a bound) */
@@ -751,6 +746,11 @@ int mm_flow_push(mm_flow_t *f, const mm_cloud_t *c, mm_flow_vec_t *out, int out_
     rc = mm_kd_build(&f->tree[slot], dst->pts, dst->n);
     if (rc)
       return rc;
+    /* colours in tree order: a tile's gather copies them beside the coordinates */
+    const int32_t *perm = f->tree[slot].perm;
+    for (int i = 0; i < dst->n; i++)
+      for (int d = 0; d < 3; d++)
+        f->th[slot][d][i] = f->hsv[slot][3 * perm[i] + d];
   }
   f->cur = slot;
   if (!f->have) {

@@ -78,9 +78,8 @@ typedef struct {
   float *cx, *cy, *cz;    /* a tile's candidates (structure of arrays, padded) */
   int32_t *cidx;
   float *ch[3];           /* their HSV cone colours */
-  float *gx, *gy, *gz;    /* the same as gathered, before the shell sort */
-  int32_t *gidx;
-  float *gd;              /* their squared distances to the tile centre */
+  int32_t *gslot;         /* the same as gathered (tree slots), before the shell sort */
+  float *th[2][3];        /* each cloud's HSV cone colours in its tree's order */
   int32_t *sj;            /* a query's candidates within its bound: slots ... */
   float *cd;              /* ... and distances */
   float *sh;              /* ... and HSV distances ... */

@@ -493,6 +493,88 @@ int mm_kd_gather(const mm_kdtree_t *t, const float c[3], float r2, float *xs, fl
   return found;
 }
 
+int mm_kd_gather_shells(const mm_kdtree_t *t, const float c[3], float r2, int nshell, int32_t *slot,
+                        uint8_t *shell, int *count, int cap)
+{
+  if (!t || !c || cap < 0 || nshell < 1 || nshell > 256 || !count || (cap > 0 && (!slot || !shell)) ||
+      !(r2 > 0.0f))
+    return MM_EINVAL;
+  for (int i = 0; i < nshell; i++)
+    count[i] = 0;
+  if (t->n == 0)
+    return 0;
+  int found = 0;
+  const float sscale = (float)nshell / r2, smax = (float)(nshell - 1);
+  kd_frame_t stack[MM_KD_MAX_DEPTH + 1];
+  int sp = 0;
+  stack[sp].node = 0;
+  stack[sp].rd = 0.0f;
+  stack[sp].off[0] = stack[sp].off[1] = stack[sp].off[2] = 0.0f;
+  sp++;
+  const float *X = t->xyz, *Y = X + t->stride, *Z = Y + t->stride;
+  while (sp > 0) {
+    kd_frame_t fr = stack[--sp];
+    if (fr.rd > r2)
+      continue;
+    int ni = fr.node;
+    for (;;) {
+      const mm_kd_node_t *nd = &t->nodes[ni];
+      if (nd->left < 0) {
+        /* chunks of MM_KD_LEAF (fixed trip count: the distances and shells
+         * vectorise; the arrays are padded), then a branch-free compaction */
+        for (int lo = nd->lo; lo < nd->hi; lo += MM_KD_LEAF) {
+          float e[MM_KD_LEAF];
+          int sh[MM_KD_LEAF];
+          const int m = nd->hi - lo < MM_KD_LEAF ? nd->hi - lo : MM_KD_LEAF;
+          for (int i = 0; i < MM_KD_LEAF; i++) {
+            float dx = X[lo + i] - c[0], dy = Y[lo + i] - c[1], dz = Z[lo + i] - c[2];
+            e[i] = dx * dx + dy * dy + dz * dz;
+            float sf = e[i] * sscale;
+            sh[i] = (int)(sf < smax ? sf : smax);
+          }
+          if (found + m <= cap) {
+            for (int i = 0; i < m; i++) {
+              const int in = e[i] <= r2;
+              slot[found] = lo + i; /* overwritten by the next when out */
+              shell[found] = (uint8_t)sh[i];
+              count[sh[i]] += in;
+              found += in;
+            }
+          } else {
+            for (int i = 0; i < m; i++) {
+              if (!(e[i] <= r2))
+                continue;
+              if (found < cap) {
+                slot[found] = lo + i;
+                shell[found] = (uint8_t)sh[i];
+                count[sh[i]]++;
+              }
+              found++;
+            }
+          }
+        }
+        break;
+      }
+      float diff = c[nd->dim] - nd->split;
+      int near = diff < 0.0f ? nd->left : nd->left + 1;
+      int far = diff < 0.0f ? nd->left + 1 : nd->left;
+      float old = fr.off[nd->dim];
+      float rd = fr.rd - old * old + diff * diff;
+      if (rd <= r2) {
+        kd_frame_t *f2 = &stack[sp++];
+        f2->node = far;
+        f2->rd = rd;
+        f2->off[0] = fr.off[0];
+        f2->off[1] = fr.off[1];
+        f2->off[2] = fr.off[2];
+        f2->off[nd->dim] = diff;
+      }
+      ni = near;
+    }
+  }
+  return found;
+}
+
 int mm_kd_knn_brute(const mm_cloud_point_t *pts, int n, const float q[3], int k, mm_kd_hit_t *hits)
 {
   if ((!pts && n > 0) || !q || !hits || k <= 0 || n < 0)

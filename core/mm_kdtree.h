@@ -85,6 +85,13 @@ int mm_kd_radius(const mm_kdtree_t *t, const float q[3], float r2, mm_kd_hit_t *
  * up to cap. Returns the number found (may exceed cap; only cap are written). */
 int mm_kd_gather(const mm_kdtree_t *t, const float c[3], float r2, float *xs, float *ys, float *zs,
                  int32_t *idx, float *d2, int cap);
+/* Every point within sqrt(r2) of c (r2 > 0) as tree slots (indices into the
+ * stored arrays: xyz[slot], xyz[stride + slot], ..., perm[slot]) with its
+ * distance shell, min(floor(d2 * nshell / r2), nshell - 1) (1 <= nshell <=
+ * 256), counted into count[nshell], up to cap (counts cover the written
+ * ones). Returns the number found (may exceed cap) or MM_EINVAL. */
+int mm_kd_gather_shells(const mm_kdtree_t *t, const float c[3], float r2, int nshell, int32_t *slot,
+                        uint8_t *shell, int *count, int cap);
 /* Exhaustive reference over pts[0..n), same definition as mm_kd_knn. */
 int mm_kd_knn_brute(const mm_cloud_point_t *pts, int n, const float q[3], int k, mm_kd_hit_t *hits);
 

@@ -111,6 +111,35 @@ static void check_queries(fix_t *f, int n, mm_rand_t *r, int nq, int k)
       for (int j = 0; j < i; j++)
         assert_true(gi[j] != gi[i]);
     }
+    /* gather with shells: the same set as tree slots, each with its shell,
+     * the counts per shell; with a small cap only cap written and counted */
+    static int32_t gs[1024];
+    static uint8_t gsh[1024];
+    int count[8], csum = 0;
+    int ns = mm_kd_gather_shells(&f->t, p, r2, 8, gs, gsh, count, 1024);
+    assert_int_equal(ns, cnt);
+    for (int i = 0; i < 8; i++)
+      csum += count[i];
+    assert_int_equal(csum, ns < 1024 ? ns : 1024);
+    for (int i = 0; i < ns && i < 1024; i++) {
+      const int sl = gs[i];
+      const float cc[3] = {f->t.xyz[sl], f->t.xyz[f->t.stride + sl], f->t.xyz[2 * f->t.stride + sl]};
+      const mm_cloud_point_t *c = &f->pts[f->t.perm[sl]];
+      assert_true(cc[0] == c->x && cc[1] == c->y && cc[2] == c->z);
+      const float d2 = mm_kd_d2(cc, p);
+      assert_true(d2 <= r2);
+      int want = (int)(d2 * (8.0f / r2));
+      assert_int_equal(gsh[i], want < 7 ? want : 7);
+      for (int j = 0; j < i; j++)
+        assert_true(gs[j] != gs[i]);
+    }
+    if (ns > 2) {
+      int cnt2[8], c2 = 0;
+      assert_int_equal(mm_kd_gather_shells(&f->t, p, r2, 8, gs, gsh, cnt2, 2), ns);
+      for (int i = 0; i < 8; i++)
+        c2 += cnt2[i];
+      assert_int_equal(c2, 2);
+    }
   }
 }
 
@@ -190,6 +219,12 @@ static void test_small_and_errors(void **st)
   assert_true(mm_kd_kth_d2(&g.t, c0, 0, INFINITY) == -1.0f);
   assert_true(mm_kd_kth_d2(&g.t, c0, MM_KD_KTH_MAX + 1, INFINITY) == -1.0f);
   fix_free(&g);
+  int cnt[4];
+  int32_t sl[4];
+  uint8_t shl[4];
+  assert_int_equal(mm_kd_gather_shells(&f.t, q, 0.0f, 4, sl, shl, cnt, 4), MM_EINVAL);
+  assert_int_equal(mm_kd_gather_shells(&f.t, q, 1.0f, 0, sl, shl, cnt, 4), MM_EINVAL);
+  assert_int_equal(mm_kd_gather_shells(&f.t, q, 1.0f, 4, sl, shl, cnt, 4), 2); /* x = 0 and 1 */
   char small[16];
   assert_int_equal(mm_kd_init(&f.t, 4, small, sizeof small), MM_EFULL);
   fix_free(&f);
