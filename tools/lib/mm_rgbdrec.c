@@ -36,19 +36,15 @@ static int next_line(FILE *f, char *buf, size_t n, int *line)
   return 0;
 }
 
-static int read_index(const char *dir, mm_rgbdrec_t *r, char *err, size_t errlen)
+static int read_index(FILE *f, const char *path, mm_rgbdrec_t *r, char *err, size_t errlen)
 {
-  char path[MM_PATH_LEN * 2 + 64], buf[LINE_MAX_LEN];
-  snprintf(path, sizeof path, "%s/%s/index.txt", dir, r->name);
-  FILE *f = fopen(path, "r");
+  char buf[LINE_MAX_LEN];
   if (!f)
-    return fail(err, errlen, MM_EIO, "%s:%d: %s", path, 0, strerror(errno));
+    return fail(err, errlen, MM_EIO, "%s:%d: %s", path, 0, "cannot open");
   r->utime = malloc((size_t)(r->n_frames > 0 ? r->n_frames : 1) * sizeof *r->utime);
   r->points = malloc((size_t)(r->n_frames > 0 ? r->n_frames : 1) * sizeof *r->points);
-  if (!r->utime || !r->points) {
-    fclose(f);
+  if (!r->utime || !r->points)
     return MM_ENOMEM;
-  }
   int line = 0, k = 0, rc = 0;
   while (!rc && next_line(f, buf, sizeof buf, &line)) {
     int kk, pts;
@@ -68,7 +64,6 @@ static int read_index(const char *dir, mm_rgbdrec_t *r, char *err, size_t errlen
       k++;
     }
   }
-  fclose(f);
   if (!rc && k != r->n_frames)
     rc = fail(err, errlen, MM_EPARSE, "%s:%d: %s", path, line, "fewer frames than recordings.txt says");
   return rc;
@@ -82,29 +77,29 @@ int mm_rgbdrec_find(const mm_rgbdrec_set_t *s, const char *name)
   return MM_ENOTFOUND;
 }
 
-int mm_rgbdrec_open(const char *dir, mm_rgbdrec_set_t *s, char *err, size_t errlen)
+int mm_rgbdrec_parse(const char *dir, void *recordings, void *segments, mm_rgbdrec_open_index_fn open_index,
+                     const void *user, mm_rgbdrec_set_t *s, char *err, size_t errlen)
 {
   memset(s, 0, sizeof *s);
   snprintf(s->dir, sizeof s->dir, "%s", dir);
-  char path[MM_PATH_LEN + 64], buf[LINE_MAX_LEN];
+  char path[MM_PATH_LEN + 64], ipath[MM_PATH_LEN * 2 + 64], buf[LINE_MAX_LEN];
   snprintf(path, sizeof path, "%s/recordings.txt", dir);
-  FILE *f = fopen(path, "r");
-  if (!f)
-    return fail(err, errlen, MM_EIO, "%s:%d: %s (render with mimic render-rgbd --out DIR)", path, 0,
-                strerror(errno));
+  FILE *f = recordings;
   int line = 0, rc = 0, cap = 0;
-  if (!fgets(buf, sizeof buf, f) || strncmp(buf, MM_RGBDREC_MAGIC, strlen(MM_RGBDREC_MAGIC))) {
-    fclose(f);
+  if (!fgets(buf, sizeof buf, f) || strncmp(buf, MM_RGBDREC_MAGIC, strlen(MM_RGBDREC_MAGIC)))
     return fail(err, errlen, MM_EFORMAT, "%s:%d: %s", path, 1, "not a mimic RGB-D recording set (first line)");
-  }
   line = 1;
   while (!rc && next_line(f, buf, sizeof buf, &line)) {
     char name[LINE_MAX_LEN];
     int subj, nf;
-    if (sscanf(buf, "%1023s %d %d", name, &subj, &nf) != 3 || nf < 1 || strlen(name) >= MM_NAME_LEN ||
-        strchr(name, '/') || !strcmp(name, "..") || !strcmp(name, ".")) {
+    if (sscanf(buf, "%1023s %d %d", name, &subj, &nf) != 3 || nf < 1 || nf > MM_RGBDREC_MAX_FRAMES ||
+        strlen(name) >= MM_NAME_LEN || strchr(name, '/') || !strcmp(name, "..") || !strcmp(name, ".")) {
       rc = fail(err, errlen, MM_EPARSE, "%s:%d: %s", path, line,
-                "expected 'NAME SUBJECT FRAMES SOURCE' (a plain name, FRAMES >= 1)");
+                "expected 'NAME SUBJECT FRAMES SOURCE' (a plain name, 1 <= FRAMES <= 1000000)");
+      break;
+    }
+    if (mm_rgbdrec_find(s, name) >= 0) {
+      rc = fail(err, errlen, MM_EPARSE, "%s:%d: %s", path, line, "recording listed twice");
       break;
     }
     if (s->n_rec == cap) {
@@ -122,53 +117,78 @@ int mm_rgbdrec_open(const char *dir, mm_rgbdrec_set_t *s, char *err, size_t errl
     r->subject = subj;
     r->n_frames = nf;
     s->n_rec++;
-    rc = read_index(dir, r, err, errlen);
+    snprintf(ipath, sizeof ipath, "%s/%s/index.txt", dir, name);
+    FILE *ix = open_index ? open_index(user, name) : NULL;
+    rc = read_index(ix, ipath, r, err, errlen);
+    if (ix)
+      fclose(ix);
   }
-  fclose(f);
   if (!rc && s->n_rec == 0)
     rc = fail(err, errlen, MM_EEMPTY, "%s:%d: %s", path, line, "no recording");
-  if (!rc) {
-    snprintf(path, sizeof path, "%s/segments.txt", dir);
-    f = fopen(path, "r");
-    if (!f)
-      rc = fail(err, errlen, MM_EIO, "%s:%d: %s", path, 0, strerror(errno));
-    line = 0;
-    cap = 0;
-    while (!rc && next_line(f, buf, sizeof buf, &line)) {
-      char action[LINE_MAX_LEN], name[LINE_MAX_LEN];
-      int subj;
-      long long t0, t1;
-      if (sscanf(buf, "%d %1023s %1023s %lld %lld", &subj, action, name, &t0, &t1) != 5 ||
-          strlen(action) >= MM_NAME_LEN || t1 < t0) {
-        rc = fail(err, errlen, MM_EPARSE, "%s:%d: %s", path, line, "expected 'SUBJECT ACTION NAME T0_US T1_US'");
-        break;
-      }
-      int r = mm_rgbdrec_find(s, name);
-      if (r < 0) {
-        rc = fail(err, errlen, MM_EPARSE, "%s:%d: %s", path, line, "no such recording in recordings.txt");
-        break;
-      }
-      if (s->n_seg == cap) {
-        cap = cap ? 2 * cap : 64;
-        mm_rgbdrec_seg_t *ns = realloc(s->seg, (size_t)cap * sizeof *ns);
-        if (!ns) {
-          rc = MM_ENOMEM;
-          break;
-        }
-        s->seg = ns;
-      }
-      mm_rgbdrec_seg_t *g = &s->seg[s->n_seg++];
-      g->subject = subj;
-      snprintf(g->action, sizeof g->action, "%s", action);
-      g->rec = r;
-      g->t0 = t0;
-      g->t1 = t1;
+  snprintf(path, sizeof path, "%s/segments.txt", dir);
+  f = segments;
+  if (!rc && !f)
+    rc = fail(err, errlen, MM_EIO, "%s:%d: %s", path, 0, "cannot open");
+  line = 0;
+  cap = 0;
+  while (!rc && next_line(f, buf, sizeof buf, &line)) {
+    char action[LINE_MAX_LEN], name[LINE_MAX_LEN];
+    int subj;
+    long long t0, t1;
+    if (sscanf(buf, "%d %1023s %1023s %lld %lld", &subj, action, name, &t0, &t1) != 5 ||
+        strlen(action) >= MM_NAME_LEN || t1 < t0 || t0 < 0) {
+      rc = fail(err, errlen, MM_EPARSE, "%s:%d: %s", path, line,
+                "expected 'SUBJECT ACTION NAME T0_US T1_US' with 0 <= T0 <= T1");
+      break;
     }
-    if (f)
-      fclose(f);
+    int r = mm_rgbdrec_find(s, name);
+    if (r < 0) {
+      rc = fail(err, errlen, MM_EPARSE, "%s:%d: %s", path, line, "no such recording in recordings.txt");
+      break;
+    }
+    if (s->n_seg == cap) {
+      cap = cap ? 2 * cap : 64;
+      mm_rgbdrec_seg_t *ns = realloc(s->seg, (size_t)cap * sizeof *ns);
+      if (!ns) {
+        rc = MM_ENOMEM;
+        break;
+      }
+      s->seg = ns;
+    }
+    mm_rgbdrec_seg_t *g = &s->seg[s->n_seg++];
+    g->subject = subj;
+    snprintf(g->action, sizeof g->action, "%s", action);
+    g->rec = r;
+    g->t0 = t0;
+    g->t1 = t1;
   }
   if (rc)
     mm_rgbdrec_close(s);
+  return rc;
+}
+
+static void *open_index_file(const void *user, const char *name)
+{
+  char path[MM_PATH_LEN * 2 + 64];
+  snprintf(path, sizeof path, "%s/%s/index.txt", (const char *)user, name);
+  return fopen(path, "r");
+}
+
+int mm_rgbdrec_open(const char *dir, mm_rgbdrec_set_t *s, char *err, size_t errlen)
+{
+  memset(s, 0, sizeof *s);
+  char path[MM_PATH_LEN + 64];
+  snprintf(path, sizeof path, "%s/recordings.txt", dir);
+  FILE *fr = fopen(path, "r");
+  if (!fr)
+    return fail(err, errlen, MM_EIO, "%s:%d: %s (render with mimic render-rgbd --out DIR)", path, 0,
+                strerror(errno));
+  snprintf(path, sizeof path, "%s/segments.txt", dir);
+  FILE *fs = fopen(path, "r");
+  int rc = mm_rgbdrec_parse(dir, fr, fs, open_index_file, dir, s, err, errlen);
+  fclose(fr);
+  if (fs)
+    fclose(fs);
   return rc;
 }
 

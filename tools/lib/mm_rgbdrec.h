@@ -49,7 +49,15 @@ typedef struct {
   mm_rgbdrec_seg_t *seg;
 } mm_rgbdrec_set_t;
 
+#define MM_RGBDREC_MAX_FRAMES 1000000   /* 9 hours at 30 fps */
+
 int mm_rgbdrec_open(const char *dir, mm_rgbdrec_set_t *s, char *err, size_t errlen);
+/* The parser behind it, on open streams (FILE *): open_index returns the
+ * index of a named recording (NULL: cannot open); the parser closes it. dir
+ * only names the files in messages and frame paths. */
+typedef void *(*mm_rgbdrec_open_index_fn)(const void *user, const char *name);
+int mm_rgbdrec_parse(const char *dir, void *recordings, void *segments, mm_rgbdrec_open_index_fn open_index,
+                     const void *user, mm_rgbdrec_set_t *s, char *err, size_t errlen);
 void mm_rgbdrec_close(mm_rgbdrec_set_t *s);
 /* Index of the recording called name, or MM_ENOTFOUND. */
 int mm_rgbdrec_find(const mm_rgbdrec_set_t *s, const char *name);
