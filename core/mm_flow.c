@@ -45,9 +45,9 @@ size_t mm_flow_work_size(const mm_flow_cfg_t *cfg, int cap)
               align16(mm_kd_work_size(cap))) +
          3 * align16(c * sizeof(int32_t)) + align16(c * sizeof(float)) +
          /* a tile's candidates x y z index and HSV (padded to whole chunks),
-            the gathered ones (tree slots), HSV in tree order (2 x 3), a query's scan list (slot, d2,
+            the gathered ones (tree slots), HSV in tree order (2 x 3), a query's lanes (d2,
             HSV distance, bin; padded), shell bytes and ring keys */
-         11 * align16((c + MM_FLOW_CHUNK) * sizeof(float)) + 7 * align16(c * sizeof(float)) + align16(c) +
+         10 * align16((c + MM_FLOW_CHUNK) * sizeof(float)) + 7 * align16(c * sizeof(float)) + align16(c) +
          align16(c * sizeof(uint64_t));
 }
 
@@ -101,7 +101,6 @@ int mm_flow_init(mm_flow_t *f, const mm_flow_cfg_t *cfg, int cap, void *work, si
   f->cd = (float *)carve(&p, cp * sizeof(float));
   f->sh = (float *)carve(&p, cp * sizeof(float));
   f->sb = (uint8_t *)carve(&p, (size_t)cap);
-  f->sj = (int32_t *)carve(&p, cp * sizeof(int32_t));
   f->sbin = (int32_t *)carve(&p, cp * sizeof(int32_t));
   f->kring = (uint64_t *)carve(&p, (size_t)cap * sizeof(uint64_t));
   mm_flow_reset(f);
@@ -249,135 +248,138 @@ typedef struct {
   const float *x, *y, *z, *h0, *h1, *h2;
 } cand_t;
 
-/* Candidates [0, nend) within u2 of q: their slots, d2, HSV distances to hq
- * and d2 bins (min(d2 * scale, MM_FLOW_BINS - 1) truncated: monotonic in
- * d2), counted into cnt. The lists are padded with MM_FLOW_SIMD entries of
- * bin MM_FLOW_BINS (neither below nor in any bin) for whole-vector reads.
- * Distances are mm_kd_d2's expression, in its order: bit-identical. */
-static int scan_candidates(const cand_t *c, int nend, const float q[3], const float hq[3], float u2,
-                           float scale, int32_t *sj, float *sd, float *sh, int32_t *sbin, int *cnt)
+/* Pass 1 over the lanes [0, nend) (whole chunks): each lane's d2 to q (D,
+ * mm_kd_d2's expression in its order: bit-identical) and bin (Bn): within
+ * u2, min(trunc(d2 * scale), MM_FLOW_BINS - 1), monotonic in d2; beyond,
+ * MM_FLOW_BINS. No compaction: every lane is written. Returns the number of
+ * lanes within u2. */
+static int bin_lanes(const cand_t *c, int nend, const float q[3], float u2, float scale, float *D, int32_t *Bn)
 {
-  int ns = 0;
   const float maxb = (float)(MM_FLOW_BINS - 1);
 #if MM_FLOW_SSE2
   const __m128 qx = _mm_set1_ps(q[0]), qy = _mm_set1_ps(q[1]), qz = _mm_set1_ps(q[2]);
-  const __m128 h0 = _mm_set1_ps(hq[0]), h1 = _mm_set1_ps(hq[1]), h2 = _mm_set1_ps(hq[2]);
   const __m128 vu2 = _mm_set1_ps(u2), vsc = _mm_set1_ps(scale), vmx = _mm_set1_ps(maxb);
+  const __m128i vout = _mm_set1_epi32(MM_FLOW_BINS);
+  __m128i acc = _mm_setzero_si128();
   for (int j0 = 0; j0 < nend; j0 += 4) {
     const __m128 dx = _mm_sub_ps(_mm_load_ps(c->x + j0), qx);
     const __m128 dy = _mm_sub_ps(_mm_load_ps(c->y + j0), qy);
     const __m128 dz = _mm_sub_ps(_mm_load_ps(c->z + j0), qz);
     const __m128 d = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
-    unsigned mk = (unsigned)_mm_movemask_ps(_mm_cmple_ps(d, vu2));
-    if (!mk)
-      continue;
-    const __m128 e0 = _mm_sub_ps(_mm_load_ps(c->h0 + j0), h0);
-    const __m128 e1 = _mm_sub_ps(_mm_load_ps(c->h1 + j0), h1);
-    const __m128 e2 = _mm_sub_ps(_mm_load_ps(c->h2 + j0), h2);
-    const __m128 hs = _mm_add_ps(_mm_add_ps(_mm_mul_ps(e0, e0), _mm_mul_ps(e1, e1)), _mm_mul_ps(e2, e2));
+    const __m128i in = _mm_castps_si128(_mm_cmple_ps(d, vu2));
     const __m128i bi = _mm_cvttps_epi32(_mm_min_ps(_mm_mul_ps(d, vsc), vmx));
-    MM_FLOW_ALIGN float dv[4], hv[4];
-    MM_FLOW_ALIGN int32_t bv[4];
-    _mm_store_ps(dv, d);
-    _mm_store_ps(hv, hs);
-    _mm_store_si128((__m128i *)(void *)bv, bi);
-    do {
-      const int t = __builtin_ctz(mk);
-      mk &= mk - 1;
-      sj[ns] = j0 + t;
-      sd[ns] = dv[t];
-      sh[ns] = hv[t];
-      sbin[ns] = bv[t];
-      cnt[bv[t]]++;
-      ns++;
-    } while (mk);
+    _mm_store_ps(D + j0, d);
+    _mm_store_si128((__m128i *)(void *)(Bn + j0), _mm_or_si128(_mm_and_si128(in, bi), _mm_andnot_si128(in, vout)));
+    acc = _mm_sub_epi32(acc, in);
   }
+  MM_FLOW_ALIGN int32_t v[4];
+  _mm_store_si128((__m128i *)(void *)v, acc);
+  return v[0] + v[1] + v[2] + v[3];
 #else
-  for (int j0 = 0; j0 < nend; j0 += MM_FLOW_CHUNK) {
-    float d[MM_FLOW_CHUNK];
-    int hit = 0;
-    for (int t = 0; t < MM_FLOW_CHUNK; t++) { /* fixed trip count: vectorisable */
-      const float dx = c->x[j0 + t] - q[0], dy = c->y[j0 + t] - q[1], dz = c->z[j0 + t] - q[2];
-      d[t] = dx * dx + dy * dy + dz * dz;
-    }
-    for (int t = 0; t < MM_FLOW_CHUNK; t++)
-      hit |= d[t] <= u2;
-    if (!hit)
-      continue;
-    for (int t = 0; t < MM_FLOW_CHUNK; t++) { /* branch-free compaction */
-      const int j = j0 + t;
-      const float e0 = c->h0[j] - hq[0], e1 = c->h1[j] - hq[1], e2 = c->h2[j] - hq[2];
-      float b = d[t] * scale;
-      b = b < maxb ? b : maxb;
-      const int in = d[t] <= u2;
-      sj[ns] = j;
-      sd[ns] = d[t];
-      sh[ns] = e0 * e0 + e1 * e1 + e2 * e2;
-      sbin[ns] = (int32_t)b;
-      cnt[(int32_t)b] += in;
-      ns += in;
-    }
+  int n = 0;
+  for (int j = 0; j < nend; j++) {
+    const float dx = c->x[j] - q[0], dy = c->y[j] - q[1], dz = c->z[j] - q[2];
+    const float d = dx * dx + dy * dy + dz * dz;
+    float b = d * scale;
+    b = b < maxb ? b : maxb;
+    const int in = d <= u2;
+    D[j] = d;
+    Bn[j] = in ? (int32_t)b : MM_FLOW_BINS;
+    n += in;
   }
+  return n;
 #endif
-  for (int t = 0; t < MM_FLOW_SIMD; t++) {
-    sj[ns + t] = 0;
-    sd[ns + t] = sh[ns + t] = 0.0f;
-    sbin[ns + t] = MM_FLOW_BINS;
-  }
-  return ns;
 }
 
-/* Over the scanned entries of bins below bstar: the HSV minimum *bh and,
- * among the entries at that minimum, the smallest (d2, index) key *bk
- * (UINT64_MAX, INFINITY when there are none): eq. 2.1's argmin with its tie
- * rule. The keys of bin bstar go to ring; returns their count. */
-static int hsv_min_below(int ns, int bstar, const int32_t *sj, const float *sd, const float *sh,
-                         const int32_t *sbin, const int32_t *cidx, uint64_t *ring, float *bh, uint64_t *bk)
+/* The number of lanes [0, nend) of bin <= b. */
+static int count_le(const int32_t *Bn, int nend, int b)
+{
+#if MM_FLOW_SSE2
+  const __m128i vb = _mm_set1_epi32(b + 1);
+  __m128i acc = _mm_setzero_si128();
+  for (int j0 = 0; j0 < nend; j0 += 4)
+    acc = _mm_sub_epi32(acc, _mm_cmplt_epi32(_mm_load_si128((const __m128i *)(const void *)(Bn + j0)), vb));
+  MM_FLOW_ALIGN int32_t v[4];
+  _mm_store_si128((__m128i *)(void *)v, acc);
+  return v[0] + v[1] + v[2] + v[3];
+#else
+  int n = 0;
+  for (int j = 0; j < nend; j++)
+    n += Bn[j] <= b;
+  return n;
+#endif
+}
+
+/* Pass 2 over the lanes [0, n2): among those of bins below bstar, the HSV
+ * minimum *bh and, among the lanes at that minimum, the smallest (d2,
+ * index) key *bk (INFINITY, UINT64_MAX when there are none): eq. 2.1's
+ * argmin with its tie rule. The keys of bin bstar go to ring; returns
+ * their count; *nlo counts the lanes below. H receives HSV distances. */
+static int hsv_pass(const cand_t *c, const float *D, const int32_t *Bn, int n2, const float hq[3], int bstar,
+                    const int32_t *cidx, float *H, uint64_t *ring, int *nlo, float *bh, uint64_t *bk)
 {
   int nr = 0;
   uint64_t best = UINT64_MAX;
 #if MM_FLOW_SSE2
+  const __m128 h0 = _mm_set1_ps(hq[0]), h1 = _mm_set1_ps(hq[1]), h2 = _mm_set1_ps(hq[2]);
   const __m128i vb = _mm_set1_epi32(bstar);
   const __m128 vinf = _mm_set1_ps(INFINITY);
   __m128 vmin = vinf;
-  for (int s = 0; s < ns; s += 4) {
-    const __m128 lo = _mm_castsi128_ps(_mm_cmplt_epi32(_mm_load_si128((const __m128i *)(const void *)(sbin + s)), vb));
-    const __m128 h = _mm_or_ps(_mm_and_ps(lo, _mm_load_ps(sh + s)), _mm_andnot_ps(lo, vinf));
-    vmin = _mm_min_ps(vmin, h);
+  __m128i acc = _mm_setzero_si128();
+  for (int j0 = 0; j0 < n2; j0 += 4) {
+    const __m128i b = _mm_load_si128((const __m128i *)(const void *)(Bn + j0));
+    const __m128 lo = _mm_castsi128_ps(_mm_cmplt_epi32(b, vb));
+    const __m128 e0 = _mm_sub_ps(_mm_load_ps(c->h0 + j0), h0);
+    const __m128 e1 = _mm_sub_ps(_mm_load_ps(c->h1 + j0), h1);
+    const __m128 e2 = _mm_sub_ps(_mm_load_ps(c->h2 + j0), h2);
+    const __m128 hs = _mm_add_ps(_mm_add_ps(_mm_mul_ps(e0, e0), _mm_mul_ps(e1, e1)), _mm_mul_ps(e2, e2));
+    _mm_store_ps(H + j0, hs);
+    vmin = _mm_min_ps(vmin, _mm_or_ps(_mm_and_ps(lo, hs), _mm_andnot_ps(lo, vinf)));
+    acc = _mm_sub_epi32(acc, _mm_castps_si128(lo));
+    unsigned in = (unsigned)_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(b, vb)));
+    while (in) {
+      const int j = j0 + __builtin_ctz(in);
+      in &= in - 1;
+      ring[nr++] = hit_key(D[j], cidx[j]);
+    }
   }
   vmin = _mm_min_ps(vmin, _mm_shuffle_ps(vmin, vmin, _MM_SHUFFLE(1, 0, 3, 2)));
   vmin = _mm_min_ps(vmin, _mm_shuffle_ps(vmin, vmin, _MM_SHUFFLE(2, 3, 0, 1)));
   const float m = _mm_cvtss_f32(vmin);
   const __m128 vm = _mm_set1_ps(m);
-  for (int s = 0; s < ns; s += 4) {
-    const __m128i b = _mm_load_si128((const __m128i *)(const void *)(sbin + s));
+  for (int j0 = 0; j0 < n2; j0 += 4) {
+    const __m128i b = _mm_load_si128((const __m128i *)(const void *)(Bn + j0));
     unsigned at = (unsigned)_mm_movemask_ps(
-        _mm_and_ps(_mm_castsi128_ps(_mm_cmplt_epi32(b, vb)), _mm_cmpeq_ps(_mm_load_ps(sh + s), vm)));
-    unsigned in = (unsigned)_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(b, vb)));
+        _mm_and_ps(_mm_castsi128_ps(_mm_cmplt_epi32(b, vb)), _mm_cmpeq_ps(_mm_load_ps(H + j0), vm)));
     while (at) {
-      const int i = s + __builtin_ctz(at);
+      const int j = j0 + __builtin_ctz(at);
       at &= at - 1;
-      const uint64_t key = hit_key(sd[i], cidx[sj[i]]);
+      const uint64_t key = hit_key(D[j], cidx[j]);
       best = key < best ? key : best;
     }
-    while (in) {
-      const int i = s + __builtin_ctz(in);
-      in &= in - 1;
-      ring[nr++] = hit_key(sd[i], cidx[sj[i]]);
-    }
   }
+  MM_FLOW_ALIGN int32_t v[4];
+  _mm_store_si128((__m128i *)(void *)v, acc);
+  *nlo = v[0] + v[1] + v[2] + v[3];
   *bh = best == UINT64_MAX ? INFINITY : m;
 #else
   float m = INFINITY;
-  for (int i = 0; i < ns; i++) {
-    if (sbin[i] > bstar)
+  int n = 0;
+  for (int j = 0; j < n2; j++) {
+    if (Bn[j] > bstar)
       continue;
-    const uint64_t key = hit_key(sd[i], cidx[sj[i]]);
-    if (sbin[i] == bstar)
+    const uint64_t key = hit_key(D[j], cidx[j]);
+    if (Bn[j] == bstar) {
       ring[nr++] = key;
-    else if (hk_less(sh[i], key, m, best))
-      m = sh[i], best = key;
+      continue;
+    }
+    const float e0 = c->h0[j] - hq[0], e1 = c->h1[j] - hq[1], e2 = c->h2[j] - hq[2];
+    H[j] = e0 * e0 + e1 * e1 + e2 * e2;
+    n++;
+    if (hk_less(H[j], key, m, best))
+      m = H[j], best = key;
   }
+  *nlo = n;
   *bh = m;
 #endif
   *bk = best;
@@ -410,7 +412,7 @@ static void match_tiled(mm_flow_t *f, int a, int b, int32_t *m, const int32_t *n
   const float *hsv_a = f->hsv[a], *hsv_b = f->hsv[b];
   float *cx = f->cx, *cy = f->cy, *cz = f->cz, *sd = f->cd, *sh = f->sh;
   float *ch0 = f->ch[0], *ch1 = f->ch[1], *ch2 = f->ch[2];
-  int32_t *cidx = f->cidx, *sj = f->sj, *gslot = f->gslot;
+  int32_t *cidx = f->cidx, *gslot = f->gslot;
   uint8_t *sb = f->sb;
   int32_t *sbin = f->sbin;
   uint64_t *rk_keys = f->kring;
@@ -526,8 +528,9 @@ static void match_tiled(mm_flow_t *f, int a, int b, int32_t *m, const int32_t *n
         ub = sp + dp < ub ? sp + dp : ub;
         ug = sp + MM_FLOW_GUESS * dp < ub ? sp + MM_FLOW_GUESS * dp : ub;
       }
-      int cnt[MM_FLOW_BINS], ns;
+      int ns, nend = 0;
       float u2, scale;
+      const cand_t cd = {cx, cy, cz, ch0, ch1, ch2};
       for (int pass = 0;; pass++) {
         const float u = (pass ? ub : ug) * 1.001f + 1e-6f;
         u2 = u * u;
@@ -535,14 +538,11 @@ static void match_tiled(mm_flow_t *f, int a, int b, int32_t *m, const int32_t *n
         const float lim = (u + dc) * 1.001f + 1e-6f;
         int shl = (int)(lim * lim * sscale);
         shl = shl < MM_FLOW_SHELLS - 1 ? shl : MM_FLOW_SHELLS - 1;
-        const int nend = (start[shl + 1] + MM_FLOW_CHUNK - 1) / MM_FLOW_CHUNK * MM_FLOW_CHUNK;
-        /* 1. candidates within u(q), with their d2 histogram bins (MM_FLOW_BINS
-         * equal steps of [0, u^2]: equal areas on a surface, so even counts)
-         * and HSV distances */
-        memset(cnt, 0, sizeof cnt);
+        nend = (start[shl + 1] + MM_FLOW_CHUNK - 1) / MM_FLOW_CHUNK * MM_FLOW_CHUNK;
+        /* 1. every lane's d2 and bin (MM_FLOW_BINS equal steps of [0, u^2]:
+         * equal areas on a surface, so even counts) */
         scale = (float)MM_FLOW_BINS / u2;
-        const cand_t cd = {cx, cy, cz, ch0, ch1, ch2};
-        ns = scan_candidates(&cd, nend, q, hq, u2, scale, sj, sd, sh, sbin, cnt);
+        ns = bin_lanes(&cd, nend, q, u2, scale, sd, sbin);
         if (ns >= k || pass || !(ug < ub))
           break;
       }
@@ -552,17 +552,36 @@ static void match_tiled(mm_flow_t *f, int a, int b, int32_t *m, const int32_t *n
         continue;
       }
       /* 2. the K-th: the bin map is monotonic in d2, so the K nearest are every
-       * point of the bins below the one where the count reaches K, plus the
-       * `want` smallest keys of that bin (a handful: sorted directly) */
-      int bstar = 0, below = 0;
-      while (below + cnt[bstar] < k)
-        below += cnt[bstar++];
-      const int want = k - below; /* 1..cnt[bstar] */
+       * lane of the bins below the first bin bstar where the count reaches K,
+       * plus the `want` smallest keys of that bin (a handful: sorted
+       * directly); bstar by bisection on whole-vector counts */
+      int blo = 0, bhi = MM_FLOW_BINS - 1, chi = ns;
+      while (blo < bhi) {
+        const int mid = (blo + bhi) / 2, cm = count_le(sbin, nend, mid);
+        if (cm >= k)
+          bhi = mid, chi = cm;
+        else
+          blo = mid + 1;
+      }
+      const int bstar = blo;
       /* 3. eq. 2.1 over the bins below: the HSV minimum, ties to the smaller
-       * (d2, index) key; the ring (bin bstar) keys aside */
+       * (d2, index) key; the ring (bin bstar) keys aside. Only the lanes
+       * whose shell can hold a point of bin <= bstar (within rkq of q) are
+       * visited; should rounding ever hide one of them (the counts tell),
+       * all lanes are */
       float bh;
       uint64_t bk;
-      int nr = hsv_min_below(ns, bstar, sj, sd, sh, sbin, cidx, rk_keys, &bh, &bk);
+      int below;
+      const float rkq = sqrtf((float)(bstar + 1) / scale) * 1.001f + 1e-6f;
+      const float lim2 = (rkq + dc) * 1.001f + 1e-6f;
+      int sh2 = (int)(lim2 * lim2 * sscale);
+      sh2 = sh2 < MM_FLOW_SHELLS - 1 ? sh2 : MM_FLOW_SHELLS - 1;
+      int n2 = (start[sh2 + 1] + MM_FLOW_CHUNK - 1) / MM_FLOW_CHUNK * MM_FLOW_CHUNK;
+      n2 = n2 < nend ? n2 : nend;
+      int nr = hsv_pass(&cd, sd, sbin, n2, hq, bstar, cidx, sh, rk_keys, &below, &bh, &bk);
+      if (below + nr != chi)
+        nr = hsv_pass(&cd, sd, sbin, nend, hq, bstar, cidx, sh, rk_keys, &below, &bh, &bk);
+      const int want = k - below; /* 1..nr */
       if (want < nr) {
         if (nr <= 16) { /* insertion sort: the bin is small */
           for (int r = 1; r < nr; r++) {

@@ -80,10 +80,9 @@ typedef struct {
   float *ch[3];           /* their HSV cone colours */
   int32_t *gslot;         /* the same as gathered (tree slots), before the shell sort */
   float *th[2][3];        /* each cloud's HSV cone colours in its tree's order */
-  int32_t *sj;            /* a query's candidates within its bound: slots ... */
-  float *cd;              /* ... and distances */
-  float *sh;              /* ... and HSV distances ... */
-  int32_t *sbin;          /* ... and d2 histogram bins (padded lists) */
+  float *cd;              /* a query's lanes (the tile's candidates it scans): d2 ... */
+  float *sh;              /* ... HSV distances ... */
+  int32_t *sbin;          /* ... and d2 histogram bins */
   uint8_t *sb;            /* the gathered candidates' distance shells */
   uint64_t *kring;        /* the (d2, idx) keys of the bin holding the K-th */
   mm_flow_stats_t stats;
