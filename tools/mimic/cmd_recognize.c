@@ -3,7 +3,8 @@
  *   mimic recognize --lcm-url URL [--data UTKDIR] [--labels FILE] [--exclude-subject N]
  *        [--window S] [--hop S] [--frames F] [--face] [--channel SKELETON]
  *        [--cloud-channel POINT_CLOUD] [--out-channel MIMIC_ACTION] [--speed X]
- *        [--truth JOINTS_FILE] [--idle-exit S] [--descriptor pos|sumflow] [--clouds DIR] [--pool] [--json]
+ *        [--truth JOINTS_FILE] [--idle-exit S] [--descriptor pos|sumflow] [--clouds DIR] [--pool]
+ *        [--none] [--json]
  *
  * Model: 1-NN on d_P sequence descriptors (F frames, default 15) of
  * windows of --window seconds (default 2.0) cut every 0.25 s from every
@@ -26,10 +27,14 @@
  * segments of the RGB-D recording set DIR (mimic render-rgbd), F frames
  * (--pool: pooled, as recognize-eval's), and the clouds' windows are
  * classified every --hop of cloud stream time (mimic replay --clouds).
+ * --none: one more class, "none", trained on the windows of the training
+ * recordings that overlap no labelled segment (every 0.5 s): the time
+ * between actions gets a label of its own instead of the nearest action's.
  * --truth FILE: the UTKinect joints file being replayed: frame index =
  * seq - first seq seen, and every published window is scored against the
- * file's labelled segments (a window counts when >= half of its frames lie
- * in one segment). --idle-exit S: stop after S s without a frame (after the
+ * file's labelled segments (a window counts when >= half of its duration
+ * lies in one segment; with --none, a window overlapping no segment is
+ * scored as "none"). --idle-exit S: stop after S s without a frame (after the
  * first). On exit: summary line, and JSON last with --json.
  * Never lcm_create(NULL); udpm:// is refused. */
 #include <errno.h>
@@ -78,6 +83,77 @@ int rz_class_of(const rz_t *z, const char *name)
 /* Stream time (recording seconds) of a frame. */
 static double stream_t(const rz_t *z, const mm_skeleton_t *s) { return (double)s->utime * 1e-6 * z->speed; }
 
+/* Training samples, grown as they come (tools may allocate at start-up). */
+typedef struct {
+  float *x;
+  int32_t *lab;
+  int n, cap, dim;
+} samples_t;
+
+/* The d_P descriptor of the frames of [ws, we] (recording seconds) as one
+ * sample of class lab. */
+static void add_window(rz_t *z, samples_t *sm, const mm_skeleton_t *f, int nf, double ws, double we, int lab)
+{
+  int a = 0, b = nf - 1;
+  while (a < nf && f[a].utime * 1e-6 < ws - 1e-9)
+    a++;
+  while (b > a && f[b].utime * 1e-6 > we + 1e-9)
+    b--;
+  if (b - a + 1 < 2)
+    return;
+  if (sm->n == sm->cap) {
+    int nc = sm->cap ? 2 * sm->cap : 1024;
+    float *nx = realloc(sm->x, (size_t)nc * sm->dim * sizeof(float));
+    int32_t *nl = nx ? realloc(sm->lab, (size_t)nc * sizeof(int32_t)) : NULL;
+    if (nx)
+      sm->x = nx;
+    if (!nl)
+      return;
+    sm->lab = nl;
+    sm->cap = nc;
+  }
+  float *x = sm->x + (size_t)sm->n * sm->dim;
+  if (mm_desc_sequence(&z->dc, f + a, b - a + 1, x) == 0) {
+    mm_desc_stats_add(&z->st, x, z->dc.frames);
+    sm->lab[sm->n++] = lab;
+  }
+}
+
+/* --none: windows of the training recordings that overlap no labelled
+ * segment at all, every 0.5 s, as class "none". */
+static int add_none_windows(rz_t *z, samples_t *sm, const char *dir, const char *labels, int exclude, int lab)
+{
+  char *paths[256], err[512];
+  int np = mm_eval_list_utk(dir, paths, 256), added = 0;
+  for (int i = 0; i < np; i++) {
+    mm_rec_opts_t ro = {0};
+    ro.labels_path = labels;
+    mm_rec_t rec;
+    int subj = -1;
+    if (mm_rec_load(paths[i], MM_FMT_UTK, &ro, &rec, err, sizeof err) == 0) {
+      if (sscanf(rec.seq_name, "s%d", &subj) == 1 && subj != exclude) {
+        double end = rec.frames[rec.n_frames - 1].utime * 1e-6;
+        for (double ws = 0; ws + z->window_s <= end; ws += 0.5) {
+          double we = ws + z->window_s;
+          int clear = 1;
+          for (int k = 0; k < rec.n_segments && clear; k++) {
+            const mm_rec_segment_t *g = &rec.segments[k];
+            if (g->first >= 0 && rec.frames[g->first].utime * 1e-6 <= we && rec.frames[g->last].utime * 1e-6 >= ws)
+              clear = 0;
+          }
+          int before = sm->n;
+          if (clear)
+            add_window(z, sm, rec.frames, rec.n_frames, ws, we, lab);
+          added += sm->n - before;
+        }
+      }
+      mm_rec_free(&rec);
+    }
+    free(paths[i]);
+  }
+  return added;
+}
+
 static int train(rz_t *z, const char *dir, const char *labels, int exclude)
 {
   char err[512];
@@ -90,88 +166,52 @@ static int train(rz_t *z, const char *dir, const char *labels, int exclude)
   z->n_classes = clips.n_classes;
   memcpy(z->class_name, clips.class_name, sizeof z->class_name);
   int dim = mm_desc_seq_dim(&z->dc);
-  /* count windows first */
-  int cap = 0;
-  for (int pass = 0; pass < 2; pass++) {
-    int n = 0;
-    if (pass == 1) {
-      size_t w = mm_knn_work_size(cap, dim, 0);
-      z->knn_work = malloc(w);
-      z->desc = malloc((size_t)dim * sizeof(float));
-      float *all = malloc((size_t)cap * dim * sizeof(float));
-      int32_t *lab = malloc((size_t)cap * sizeof(int32_t));
-      if (!z->knn_work || !z->desc || !all || !lab || mm_knn_init(&z->knn, cap, dim, 0, z->knn_work, w)) {
-        free(all), free(lab);
-        mm_eval_clips_free(&clips);
-        return MM_ENOMEM;
-      }
-      mm_desc_stats_init(&z->st, mm_desc_frame_dim(z->dc.kind));
-      for (int c = 0; c < clips.n; c++) {
-        const mm_eval_clip_t *cl = &clips.clip[c];
-        if (cl->subject == exclude)
-          continue;
-        double t0 = cl->frames[0].utime * 1e-6, t1 = cl->frames[cl->n - 1].utime * 1e-6;
-        for (double ws = t0;; ws += 0.25) {
-          double we = ws + z->window_s;
-          if (we > t1 + 1e-9)
-            we = t1;
-          int a = 0, b = cl->n - 1;
-          while (a < cl->n && cl->frames[a].utime * 1e-6 < ws - 1e-9)
-            a++;
-          while (b > a && cl->frames[b].utime * 1e-6 > we + 1e-9)
-            b--;
-          if (b - a + 1 >= 2 && mm_desc_sequence(&z->dc, cl->frames + a, b - a + 1, all + (size_t)n * dim) == 0) {
-            mm_desc_stats_add(&z->st, all + (size_t)n * dim, z->dc.frames);
-            lab[n++] = cl->label;
-          }
-          if (ws + z->window_s >= t1)
-            break;
-        }
-      }
-      mm_desc_stats_finish(&z->st);
-      for (int i = 0; i < n; i++) {
-        mm_desc_standardise(&z->st, all + (size_t)i * dim, z->dc.frames);
-        mm_knn_add(&z->knn, all + (size_t)i * dim, lab[i]);
-      }
-      free(all);
-      free(lab);
-      fprintf(stderr, "mimic recognize: model: %d windows of %.2f s from %d segments (%d classes), F = %d%s\n", n,
-              z->window_s, clips.n, z->n_classes, z->dc.frames, exclude >= 0 ? " (one subject held out)" : "");
-    } else {
-      for (int c = 0; c < clips.n; c++) {
-        const mm_eval_clip_t *cl = &clips.clip[c];
-        double len = (cl->frames[cl->n - 1].utime - cl->frames[0].utime) * 1e-6;
-        cap += 2 + (int)(len / 0.25);
-      }
+  samples_t sm = {NULL, NULL, 0, 0, dim};
+  mm_desc_stats_init(&z->st, mm_desc_frame_dim(z->dc.kind));
+  for (int c = 0; c < clips.n; c++) {
+    const mm_eval_clip_t *cl = &clips.clip[c];
+    if (cl->subject == exclude)
+      continue;
+    double t0 = cl->frames[0].utime * 1e-6, t1 = cl->frames[cl->n - 1].utime * 1e-6;
+    for (double ws = t0;; ws += 0.25) {
+      add_window(z, &sm, cl->frames, cl->n, ws, ws + z->window_s > t1 ? t1 : ws + z->window_s, cl->label);
+      if (ws + z->window_s >= t1)
+        break;
     }
-    (void)n;
   }
+  int n_none = 0;
+  if (z->none_class && z->n_classes < MM_EVAL_MAX_CLASSES) {
+    z->none_label = z->n_classes++;
+    snprintf(z->class_name[z->none_label], MM_NAME_LEN, "none");
+    n_none = add_none_windows(z, &sm, dir, labels, exclude, z->none_label);
+  }
+  mm_desc_stats_finish(&z->st);
+  size_t w = mm_knn_work_size(sm.n > 0 ? sm.n : 1, dim, 0);
+  z->knn_work = malloc(w);
+  z->desc = malloc((size_t)dim * sizeof(float));
+  rc = !z->knn_work || !z->desc || mm_knn_init(&z->knn, sm.n > 0 ? sm.n : 1, dim, 0, z->knn_work, w) ? MM_ENOMEM : 0;
+  for (int i = 0; !rc && i < sm.n; i++) {
+    mm_desc_standardise(&z->st, sm.x + (size_t)i * dim, z->dc.frames);
+    mm_knn_add(&z->knn, sm.x + (size_t)i * dim, sm.lab[i]);
+  }
+  fprintf(stderr, "mimic recognize: model: %d windows of %.2f s from %d segments (%d classes), F = %d%s%s\n", sm.n,
+          z->window_s, clips.n, z->n_classes, z->dc.frames, exclude >= 0 ? " (one subject held out)" : "",
+          n_none ? ", with 'none' windows between the segments" : "");
+  free(sm.x);
+  free(sm.lab);
   mm_eval_clips_free(&clips);
-  return 0;
+  return rc ? rc : sm.n > 0 ? 0 : MM_EEMPTY;
 }
 
+/* A skeleton window: from seq numbers to the truth recording's time. */
 static void score(rz_t *z, int64_t seq_a, int64_t seq_b, int label)
 {
   if (!z->have_truth)
     return;
   int64_t ia = seq_a - z->seq0, ib = seq_b - z->seq0;
-  if (ia < 0 || ib >= z->truth.n_frames)
+  if (ia < 0 || ib >= z->truth.n_frames || ib < ia)
     return;
-  long n = ib - ia + 1;
-  for (int k = 0; k < z->truth.n_segments; k++) {
-    const mm_rec_segment_t *sg = &z->truth.segments[k];
-    if (sg->first < 0)
-      continue;
-    long lo = ia > sg->first ? ia : sg->first, hi = ib < sg->last ? ib : sg->last;
-    if (hi - lo + 1 >= (n + 1) / 2) {
-      int t = rz_class_of(z, sg->action);
-      z->n_scored++;
-      z->n_correct += t == label;
-      if (label >= 0 && label < MM_EVAL_MAX_CLASSES)
-        z->seg_votes[k][label]++;
-      return;
-    }
-  }
+  rz_score_time(z, z->truth.frames[ia].utime * 1e-6, z->truth.frames[ib].utime * 1e-6, label);
 }
 
 void rz_score_time(rz_t *z, double ta, double tb, int label)
@@ -179,12 +219,14 @@ void rz_score_time(rz_t *z, double ta, double tb, int label)
   if (!z->have_truth || tb < ta)
     return;
   double half = 0.5 * (tb - ta);
+  int overlaps = 0;
   for (int k = 0; k < z->truth.n_segments; k++) {
     const mm_rec_segment_t *sg = &z->truth.segments[k];
     if (sg->first < 0)
       continue;
     double sa = z->truth.frames[sg->first].utime * 1e-6, sb = z->truth.frames[sg->last].utime * 1e-6;
     double lo = ta > sa ? ta : sa, hi = tb < sb ? tb : sb;
+    overlaps |= hi >= lo;
     if (hi - lo >= half) {
       int t = rz_class_of(z, sg->action);
       z->n_scored++;
@@ -193,6 +235,10 @@ void rz_score_time(rz_t *z, double ta, double tb, int label)
         z->seg_votes[k][label]++;
       return;
     }
+  }
+  if (z->none_class && !overlaps) {
+    z->n_none_scored++;
+    z->n_none_correct += label == z->none_label;
   }
 }
 
@@ -309,7 +355,7 @@ static void usage(FILE *f)
              "         [--window S] [--hop S] [--frames F] [--face] [--channel SKELETON]\n"
              "         [--cloud-channel POINT_CLOUD] [--out-channel MIMIC_ACTION] [--speed X]\n"
              "         [--truth JOINTS_FILE] [--idle-exit S] [--descriptor pos|sumflow] [--clouds DIR]\n"
-             "         [--pool] [--json]\n");
+             "         [--pool] [--none] [--json]\n");
 }
 
 MM_CMD(recognize, "online action recognition: SKELETON (and point clouds) in, action_t on MIMIC_ACTION out")
@@ -331,7 +377,7 @@ MM_CMD(recognize, "online action recognition: SKELETON (and point clouds) in, ac
     {"window", 1, 0, 'w'}, {"hop", 1, 0, 'H'}, {"frames", 1, 0, 'F'}, {"face", 0, 0, 'a'},
     {"channel", 1, 0, 'c'}, {"cloud-channel", 1, 0, 'C'}, {"out-channel", 1, 0, 'o'}, {"speed", 1, 0, 's'},
     {"truth", 1, 0, 't'}, {"idle-exit", 1, 0, 'i'}, {"descriptor", 1, 0, 'D'}, {"clouds", 1, 0, 'k'},
-    {"pool", 0, 0, 'P'}, {"json", 0, 0, 'j'}, {"help", 0, 0, 'h'}, {0, 0, 0, 0}};
+    {"pool", 0, 0, 'P'}, {"none", 0, 0, 'N'}, {"json", 0, 0, 'j'}, {"help", 0, 0, 'h'}, {0, 0, 0, 0}};
   optind = 1;
   int c;
   while ((c = getopt_long(argc, argv, "", lo, NULL)) != -1) {
@@ -353,6 +399,7 @@ MM_CMD(recognize, "online action recognition: SKELETON (and point clouds) in, ac
     case 'D': descriptor = optarg; break;
     case 'k': clouds = optarg; break;
     case 'P': z.sf_pool = 1; break;
+    case 'N': z.none_class = true; break;
     case 'j': json = 1; break;
     case 'h': usage(stdout); return 0;
     default: usage(stderr); return 2;
@@ -451,6 +498,9 @@ MM_CMD(recognize, "online action recognition: SKELETON (and point clouds) in, ac
   printf("frames %lld, bad %lld, published %lld, clouds %lld; scored windows %lld, correct %lld (%.1f%%); "
          "segments by majority %d/%d\n", (long long)z.n_frames, (long long)z.n_bad, (long long)z.n_published,
          (long long)z.n_clouds, (long long)z.n_scored, (long long)z.n_correct, 100.0 * acc, seg_ok, seg_total);
+  if (z.none_class)
+    printf("windows between the segments: %lld, called none %lld\n", (long long)z.n_none_scored,
+           (long long)z.n_none_correct);
   if (json) {
     json_t *o = json_object();
     json_object_set_new(o, "descriptor", json_string(z.use_sumflow ? "sumflow" : "pos"));
@@ -462,6 +512,10 @@ MM_CMD(recognize, "online action recognition: SKELETON (and point clouds) in, ac
     json_object_set_new(o, "scored", json_integer(z.n_scored));
     json_object_set_new(o, "correct", json_integer(z.n_correct));
     json_object_set_new(o, "accuracy", isfinite(acc) ? json_real(acc) : json_null());
+    if (z.none_class) {
+      json_object_set_new(o, "none_scored", json_integer(z.n_none_scored));
+      json_object_set_new(o, "none_correct", json_integer(z.n_none_correct));
+    }
     json_object_set_new(o, "segments", json_integer(seg_total));
     json_object_set_new(o, "segments_correct", json_integer(seg_ok));
     char *s = json_dumps(o, JSON_COMPACT);

@@ -29,6 +29,8 @@ typedef struct {
   double window_s, hop_s, speed;
   bool use_sumflow;      /* classify the clouds' SUMFLOW instead of the skeleton */
   int sf_frames, sf_pool;
+  bool none_class;       /* --none: a class for the time between actions */
+  int none_label;
   /* stream */
   lcm_t *lcm;
   const char *out_channel;
@@ -56,6 +58,7 @@ typedef struct {
   mm_rec_t truth;
   bool have_truth;
   int64_t n_scored, n_correct;
+  int64_t n_none_scored, n_none_correct; /* windows overlapping no segment (--none) */
   int seg_votes[MM_REC_MAX_SEGMENTS][MM_EVAL_MAX_CLASSES];
 } rz_t;
 
@@ -63,7 +66,9 @@ int64_t rz_now_us(clockid_t id);
 int rz_class_of(const rz_t *z, const char *name);
 /* Publishes the 1-NN result r (class distances cd) for a window. */
 void rz_publish(rz_t *z, const mm_knn_result_t *r, const double *cd, int64_t w_start, int64_t w_end);
-/* Scores a window [ta, tb] given in the truth recording's own time (s). */
+/* Scores a window [ta, tb] given in the truth recording's own time (s):
+ * against the segment holding at least half of it, or, with --none, as
+ * "none" when it overlaps no segment at all. */
 void rz_score_time(rz_t *z, double ta, double tb, int label);
 
 /* SUMFLOW model: windows of every labelled segment of the recording set

@@ -27,6 +27,8 @@ int rz_sf_train(rz_t *z, const char *dir, int exclude)
   int cap = 0;
   for (int i = 0; i < s->n_seg; i++)
     cap += 2 + (int)((s->seg[i].t1 - s->seg[i].t0) / SF_STEP_US);
+  for (int r = 0; z->none_class && r < s->n_rec; r++)
+    cap += 1 + (int)(s->rec[r].utime[s->rec[r].n_frames - 1] / (2 * SF_STEP_US));
   int dim = z->sf_frames * MM_SUMFLOW_DIM;
   size_t w = mm_knn_work_size(cap, dim, 0);
   z->knn_work = malloc(w);
@@ -55,6 +57,29 @@ int rz_sf_train(rz_t *z, const char *dir, int exclude)
       if (ws + win >= g->t1)
         break;
     }
+  }
+  int n_none = 0;
+  if (z->none_class && z->n_classes < MM_EVAL_MAX_CLASSES) {
+    /* "none": windows of the labelled recordings that overlap no segment */
+    z->none_label = z->n_classes++;
+    snprintf(z->class_name[z->none_label], MM_NAME_LEN, "none");
+    for (int r = 0; r < s->n_rec; r++) {
+      const mm_rgbdrec_t *rec = &s->rec[r];
+      if (!z->train_set.raw[r] || rec->subject == exclude)
+        continue;
+      for (int64_t ws = 0; ws + win <= rec->utime[rec->n_frames - 1]; ws += 2 * SF_STEP_US) {
+        int clear = 1;
+        for (int i = 0; i < s->n_seg && clear; i++)
+          if (s->seg[i].rec == r && s->seg[i].t0 <= ws + win && s->seg[i].t1 >= ws)
+            clear = 0;
+        if (clear &&
+            mm_rgbdrec_descriptor(z->train_set.raw[r], rec->utime, rec->n_frames, ws, ws + win, z->sf_frames,
+                                  z->sf_pool, z->desc) == 0 &&
+            mm_knn_add(&z->knn, z->desc, z->none_label) == 0)
+          n_none++;
+      }
+    }
+    n += n_none;
   }
   fprintf(stderr, "mimic recognize: SUMFLOW model: %d windows of %.2f s from %d segments of %s (%d classes), F = %d%s\n",
           n, z->window_s, nseg, dir, z->n_classes, z->sf_frames, exclude >= 0 ? " (one subject held out)" : "");
