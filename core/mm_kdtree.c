@@ -1,4 +1,4 @@
-/* k-d tree: iterative build (explicit stack, quickselect on a permutation),
+/* k-d tree: iterative build (explicit stack, quickselect on the coordinate arrays),
  * iterative best-first-by-side search with a bounded max-heap. */
 #include "mm_kdtree.h"
 #include <math.h>
@@ -42,28 +42,28 @@ int mm_kd_init(mm_kdtree_t *t, int cap, void *work, size_t work_len)
   return 0;
 }
 
-static inline float coord(const mm_cloud_point_t *p, int d)
+/* Hoare-style quickselect on the stored arrays (structure of arrays, the
+ * permutation beside): [lo, hi) partially ordered so that slot k holds the
+ * k-th smallest along axis d, smaller-or-equal before, greater-or-equal after. */
+static void select_kth(mm_kdtree_t *t, int lo, int hi, int k, int d)
 {
-  return d == 0 ? p->x : (d == 1 ? p->y : p->z);
-}
-
-/* Hoare-style quickselect: perm[lo..hi) partially ordered so that perm[k]
- * holds the k-th smallest along d, smaller-or-equal before, greater-or-equal after. */
-static void select_kth(int32_t *perm, const mm_cloud_point_t *pts, int lo, int hi, int k, int d)
-{
+  float *X = t->xyz, *Y = X + t->stride, *Z = Y + t->stride;
+  const float *key = d == 0 ? X : (d == 1 ? Y : Z);
+  int32_t *perm = t->perm;
   int l = lo, r = hi - 1;
   while (l < r) {
-    float pivot = coord(&pts[perm[(l + r) / 2]], d);
+    float pivot = key[(l + r) / 2];
     int i = l, j = r;
     while (i <= j) {
-      while (coord(&pts[perm[i]], d) < pivot)
+      while (key[i] < pivot)
         i++;
-      while (coord(&pts[perm[j]], d) > pivot)
+      while (key[j] > pivot)
         j--;
       if (i <= j) {
-        int32_t tmp = perm[i];
-        perm[i] = perm[j];
-        perm[j] = tmp;
+        float tx = X[i], ty = Y[i], tz = Z[i];
+        int32_t tp = perm[i];
+        X[i] = X[j], Y[i] = Y[j], Z[i] = Z[j], perm[i] = perm[j];
+        X[j] = tx, Y[j] = ty, Z[j] = tz, perm[j] = tp;
         i++;
         j--;
       }
@@ -87,8 +87,13 @@ int mm_kd_build(mm_kdtree_t *t, const mm_cloud_point_t *pts, int n)
   t->n_nodes = 0;
   if (n == 0)
     return 0;
-  for (int i = 0; i < n; i++)
-    t->perm[i] = i;
+  float *X = t->xyz, *Y = X + t->stride, *Z = Y + t->stride;
+  for (int i = 0; i < n; i++) {
+    t->perm[i] = i; /* structure of arrays from the start: the build sorts them */
+    X[i] = pts[i].x;
+    Y[i] = pts[i].y;
+    Z[i] = pts[i].z;
+  }
   int stack[MM_KD_MAX_DEPTH];
   int sp = 0;
   mm_kd_node_t *root = &t->nodes[t->n_nodes++];
@@ -103,17 +108,15 @@ int mm_kd_build(mm_kdtree_t *t, const mm_cloud_point_t *pts, int n)
     nd->split = 0.0f;
     if (hi - lo <= MM_KD_LEAF || t->n_nodes + 2 > t->max_nodes || sp + 2 > MM_KD_MAX_DEPTH)
       continue;
-    float mn[3], mx[3];
-    for (int d = 0; d < 3; d++)
-      mn[d] = mx[d] = coord(&pts[t->perm[lo]], d);
-    for (int i = lo + 1; i < hi; i++)
-      for (int d = 0; d < 3; d++) {
-        float c = coord(&pts[t->perm[i]], d);
-        if (c < mn[d])
-          mn[d] = c;
-        if (c > mx[d])
-          mx[d] = c;
-      }
+    float mn[3] = {X[lo], Y[lo], Z[lo]}, mx[3] = {X[lo], Y[lo], Z[lo]};
+    for (int i = lo + 1; i < hi; i++) { /* branch-free min/max: vectorises */
+      mn[0] = X[i] < mn[0] ? X[i] : mn[0];
+      mx[0] = X[i] > mx[0] ? X[i] : mx[0];
+      mn[1] = Y[i] < mn[1] ? Y[i] : mn[1];
+      mx[1] = Y[i] > mx[1] ? Y[i] : mx[1];
+      mn[2] = Z[i] < mn[2] ? Z[i] : mn[2];
+      mx[2] = Z[i] > mx[2] ? Z[i] : mx[2];
+    }
     int dim = 0;
     for (int d = 1; d < 3; d++)
       if (mx[d] - mn[d] > mx[dim] - mn[dim])
@@ -121,9 +124,9 @@ int mm_kd_build(mm_kdtree_t *t, const mm_cloud_point_t *pts, int n)
     if (!(mx[dim] > mn[dim]))
       continue; /* all points coincide: keep as one leaf */
     int mid = (lo + hi) / 2;
-    select_kth(t->perm, pts, lo, hi, mid, dim);
+    select_kth(t, lo, hi, mid, dim);
     nd->dim = dim;
-    nd->split = coord(&pts[t->perm[mid]], dim);
+    nd->split = (dim == 0 ? X : (dim == 1 ? Y : Z))[mid];
     nd->left = t->n_nodes;
     mm_kd_node_t *l = &t->nodes[t->n_nodes++];
     mm_kd_node_t *r = &t->nodes[t->n_nodes++];
@@ -133,12 +136,6 @@ int mm_kd_build(mm_kdtree_t *t, const mm_cloud_point_t *pts, int n)
     r->hi = hi;
     stack[sp++] = nd->left;
     stack[sp++] = nd->left + 1;
-  }
-  for (int i = 0; i < n; i++) {
-    const mm_cloud_point_t *p = &pts[t->perm[i]];
-    t->xyz[i] = p->x; /* structure of arrays: leaf scans vectorise */
-    t->xyz[t->stride + i] = p->y;
-    t->xyz[2 * (size_t)t->stride + i] = p->z;
   }
   return 0;
 }
