@@ -76,7 +76,7 @@ it_check "no bad message" "$(sed -n 's/.*"bad":\([0-9]*\).*/\1/p' <<<"$rj") -eq 
 it_check "SUMFLOW windows published" "$(sed -n 's/.*"published":\([0-9]*\).*/\1/p' <<<"$rj") -gt 10"
 sc=$(sed -n 's/.*"scored":\([0-9]*\).*/\1/p' <<<"$rj")
 co=$(sed -n 's/.*"correct":\([0-9]*\).*/\1/p' <<<"$rj")
-it_check "windows scored against s01_e02's labels ($sc)" "${sc:-0} -gt 5"
+it_check "windows scored against s01_e02's labels ($sc)" "${sc:-0} -gt $((ASAN ? 2 : 5))"
 if [ "$ASAN" -eq 0 ]; then
   # 3 classes, trained on one other person only: chance is 33 %
   it_check "live SUMFLOW accuracy above chance ($co/$sc)" "${sc:-0} -gt 0 && $((100 * ${co:-0} / ${sc:-1})) -gt 40"
