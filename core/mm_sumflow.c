@@ -47,24 +47,14 @@ int mm_sumflow_cell(const mm_sumflow_grid_t *g, const float p[3])
 
 int mm_sumflow(const mm_flow_vec_t *v, int n, const mm_sumflow_grid_t *g, float out[MM_SUMFLOW_DIM])
 {
-  if ((!v && n > 0) || n < 0 || !g || !out)
+  if (!out)
     return MM_EINVAL;
-  for (int d = 0; d < 3; d++)
-    if (!(g->size[d] > 0.0f))
-      return MM_EINVAL;
-  double acc[MM_SUMFLOW_DIM] = {0};
-  for (int i = 0; i < n; i++) {
-    int c = mm_sumflow_cell(g, v[i].p);
-    for (int d = 0; d < 3; d++)
-      acc[3 * c + d] += v[i].v[d];
-  }
-  double ss = 0.0;
   for (int i = 0; i < MM_SUMFLOW_DIM; i++)
-    ss += acc[i] * acc[i];
-  double inv = ss > 0.0 ? 1.0 / sqrt(ss) : 0.0;
-  for (int i = 0; i < MM_SUMFLOW_DIM; i++)
-    out[i] = (float)(acc[i] * inv);
-  return 0;
+    out[i] = 0.0f;
+  int rc = mm_sumflow_accumulate(v, n, g, out);
+  if (!rc)
+    mm_sumflow_normalise(out);
+  return rc;
 }
 
 int mm_sumflow_accumulate(const mm_flow_vec_t *v, int n, const mm_sumflow_grid_t *g, float acc[MM_SUMFLOW_DIM])

@@ -32,8 +32,8 @@ int mm_sumflow_grid(const mm_cloud_t *c, int up_axis, float scale, mm_sumflow_gr
 /* The descriptor of n flow vectors. Returns 0 or MM_EINVAL. */
 int mm_sumflow(const mm_flow_vec_t *v, int n, const mm_sumflow_grid_t *g, float out[MM_SUMFLOW_DIM]);
 /* The cell sums before normalisation, added into acc (so that the sums of
- * several frames can be pooled); mm_sumflow() = zero, accumulate, normalise
- * (it sums in double, this in float). Returns 0 or MM_EINVAL. */
+ * several frames can be pooled); mm_sumflow() = zero, accumulate, normalise.
+ * Returns 0 or MM_EINVAL. */
 int mm_sumflow_accumulate(const mm_flow_vec_t *v, int n, const mm_sumflow_grid_t *g, float acc[MM_SUMFLOW_DIM]);
 /* L2-normalise in place; all zeros stay zeros. */
 void mm_sumflow_normalise(float v[MM_SUMFLOW_DIM]);

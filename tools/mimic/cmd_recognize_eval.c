@@ -43,6 +43,27 @@ static void usage(FILE *f)
              "         [--no-reject] [--pool] [--jobs N] [--pca K] [--json] [--png-confusion OUT] [--png-frames OUT]\n");
 }
 
+/* LOPO over sa, or (sb != NULL) train on sa and test on sb, whose classes
+ * are renumbered to sa's. Frees sb; sa goes to sa_out or is freed. */
+static int evaluate_sets(mm_eval_set_t *sa, mm_eval_set_t *sb, const mm_eval_opts_t *o, mm_eval_result_t *r,
+                         mm_eval_set_t *sa_out)
+{
+  int rc;
+  if (sb) {
+    for (int i = 0; i < sb->n; i++) /* test classes in the training numbering */
+      sb->label[i] = mm_eval_class(sa, sb->class_name[sb->label[i]]);
+    rc = mm_eval_split(sa, sb, o, r);
+    mm_eval_set_free(sb);
+  } else {
+    rc = mm_eval_lopo(sa, o, r);
+  }
+  if (sa_out && !rc)
+    *sa_out = *sa;
+  else
+    mm_eval_set_free(sa);
+  return rc;
+}
+
 static int run_once(const mm_eval_clips_t *a, const mm_eval_clips_t *b, const mm_desc_cfg_t *dc,
                     int pca, mm_eval_result_t *r, mm_eval_set_t *sa_out)
 {
@@ -50,26 +71,12 @@ static int run_once(const mm_eval_clips_t *a, const mm_eval_clips_t *b, const mm
   int rc = mm_eval_describe(a, dc, &sa);
   if (rc)
     return rc;
-  mm_eval_opts_t o = {dc->frames, mm_desc_frame_dim(dc->kind), 1, pca};
-  if (b) {
-    rc = mm_eval_describe(b, dc, &sb);
-    if (!rc) {
-      /* test classes must use the training numbering */
-      for (int i = 0; i < sb.n; i++) {
-        int k = mm_eval_class(&sa, b->class_name[sb.label[i]]);
-        sb.label[i] = k;
-      }
-      rc = mm_eval_split(&sa, &sb, &o, r);
-      mm_eval_set_free(&sb);
-    }
-  } else {
-    rc = mm_eval_lopo(&sa, &o, r);
-  }
-  if (sa_out && !rc)
-    *sa_out = sa;
-  else
+  if (b && (rc = mm_eval_describe(b, dc, &sb)) != 0) {
     mm_eval_set_free(&sa);
-  return rc;
+    return rc;
+  }
+  mm_eval_opts_t o = {dc->frames, mm_desc_frame_dim(dc->kind), 1, pca};
+  return evaluate_sets(&sa, b ? &sb : NULL, &o, r, sa_out);
 }
 
 /* SUMFLOW on RGB-D recording sets (mimic render-rgbd output): leave one
@@ -86,23 +93,12 @@ static int sf_run(const mm_eval_flows_t *a, const mm_eval_flows_t *b, const sf_o
   int rc = mm_eval_flows_describe(a, frames, so->pool, &sa);
   if (rc)
     return rc;
-  mm_eval_opts_t o = {frames, MM_SUMFLOW_DIM, 0, so->pca};
-  if (b) {
-    rc = mm_eval_flows_describe(b, frames, so->pool, &sb);
-    if (!rc) {
-      for (int i = 0; i < sb.n; i++) /* test classes in the training numbering */
-        sb.label[i] = mm_eval_class(&sa, sb.class_name[sb.label[i]]);
-      rc = mm_eval_split(&sa, &sb, &o, r);
-      mm_eval_set_free(&sb);
-    }
-  } else {
-    rc = mm_eval_lopo(&sa, &o, r);
-  }
-  if (sa_out && !rc)
-    *sa_out = sa;
-  else
+  if (b && (rc = mm_eval_flows_describe(b, frames, so->pool, &sb)) != 0) {
     mm_eval_set_free(&sa);
-  return rc;
+    return rc;
+  }
+  mm_eval_opts_t o = {frames, MM_SUMFLOW_DIM, 0, so->pca};
+  return evaluate_sets(&sa, b ? &sb : NULL, &o, r, sa_out);
 }
 
 static int sumflow_eval(const char *dir_a, const char *dir_b, const sf_opts_t *so)
