@@ -290,38 +290,52 @@ int mm_kd_knn_within(const mm_kdtree_t *t, const float q[3], int k, float r2max,
   return knn_core(t, q, k, hits, 0, r2max);
 }
 
-/* k-th smallest of a[0..n) (0 < k <= n): a[0..k) end up the k smallest, a[k-1] the k-th. */
-static float select_f(float *a, int n, int k)
+/* The k-th smallest value of a[0..n) (0 < k <= n), a left unchanged;
+ * t1, t2: n floats each. Quickselect whose rounds are branch-free counts
+ * and compactions (a data-dependent branch per element mispredicts half the
+ * time); three-way, so equal values cannot stall it. */
+static float kth_value(const float *a, int n, int k, float *t1, float *t2)
 {
-  int l = 0, r = n - 1;
-  const int want = k - 1;
-  while (r > l) {
-    const float piv = a[l + (r - l) / 2];
-    int i = l, j = r;
-    while (i <= j) {
-      while (a[i] < piv)
-        i++;
-      while (piv < a[j])
-        j--;
-      if (i <= j) {
-        float x = a[i];
-        a[i] = a[j];
-        a[j] = x;
-        i++;
-        j--;
-      }
+  const float *src = a;
+  float *dst = t1;
+  while (n > 8) {
+    float x = src[0], y = src[n / 2], z = src[n - 1];
+    float p = x < y ? (y < z ? y : (x < z ? z : x)) : (x < z ? x : (y < z ? z : y)); /* median of 3 */
+    int lt = 0, eq = 0;
+    for (int i = 0; i < n; i++) {
+      lt += src[i] < p;
+      eq += src[i] == p;
     }
-    if (want <= j)
-      r = j;
-    else if (want >= i)
-      l = i;
-    else
-      break;
+    int m = 0;
+    if (k <= lt) {
+      for (int i = 0; i < n; i++) {
+        dst[m] = src[i];
+        m += src[i] < p;
+      }
+    } else if (k <= lt + eq) {
+      return p;
+    } else {
+      for (int i = 0; i < n; i++) {
+        dst[m] = src[i];
+        m += src[i] > p;
+      }
+      k -= lt + eq;
+    }
+    n = m;
+    src = dst;
+    dst = dst == t1 ? t2 : t1;
   }
-  float m = a[0];
-  for (int i = 1; i < k; i++)
-    m = a[i] > m ? a[i] : m;
-  return m;
+  float v[8];
+  for (int i = 0; i < n; i++) { /* insertion sort of the last few */
+    float x = src[i];
+    int j = i;
+    while (j > 0 && v[j - 1] > x) {
+      v[j] = v[j - 1];
+      j--;
+    }
+    v[j] = x;
+  }
+  return v[k - 1];
 }
 
 float mm_kd_kth_d2(const mm_kdtree_t *t, const float q[3], int k, float r2max)
@@ -331,6 +345,7 @@ float mm_kd_kth_d2(const mm_kdtree_t *t, const float q[3], int k, float r2max)
   /* the candidates' d2 below the running K-th (tau) pile up in buf; when it
    * fills, a selection keeps the K smallest and lowers tau */
   float buf[2 * MM_KD_KTH_MAX + MM_KD_LEAF]; /* a leaf appends at most MM_KD_LEAF past cap */
+  float t1[2 * MM_KD_KTH_MAX + MM_KD_LEAF], t2[2 * MM_KD_KTH_MAX + MM_KD_LEAF];
   const int cap = 2 * k;
   int nb = 0, full = 0;
   float tau = r2max;
@@ -360,8 +375,15 @@ float mm_kd_kth_d2(const mm_kdtree_t *t, const float q[3], int k, float r2max)
             buf[nb] = d2s[i];
             nb += full ? d2s[i] < tau : d2s[i] <= tau;
           }
-          if (nb >= (full ? cap : k)) {
-            tau = select_f(buf, nb, k);
+          if (nb >= (full ? cap : k)) { /* keep the k smallest values */
+            tau = kth_value(buf, nb, k, t1, t2);
+            int m = 0;
+            for (int i = 0; i < nb; i++) {
+              buf[m] = buf[i];
+              m += buf[i] < tau;
+            }
+            while (m < k)
+              buf[m++] = tau;
             nb = k;
             full = 1;
           }
@@ -387,7 +409,7 @@ float mm_kd_kth_d2(const mm_kdtree_t *t, const float q[3], int k, float r2max)
   }
   if (nb < k)
     return -1.0f;
-  return select_f(buf, nb, k);
+  return kth_value(buf, nb, k, t1, t2);
 }
 
 int mm_kd_radius(const mm_kdtree_t *t, const float q[3], float r2, mm_kd_hit_t *hits, int cap)
