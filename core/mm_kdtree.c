@@ -325,7 +325,7 @@ static float kth_value(const float *a, int n, int k, float *t1, float *t2)
     src = dst;
     dst = dst == t1 ? t2 : t1;
   }
-  float v[8];
+  float v[8] = {0};
   for (int i = 0; i < n; i++) { /* insertion sort of the last few */
     float x = src[i];
     int j = i;
