@@ -389,21 +389,21 @@ static int hsv_pass(const cand_t *c, const float *D, const int32_t *Bn, int n2, 
 /* The same matches as match() (eq. 2.1 with its tie rule), computed per tile:
  * the queries of one leaf of cloud a's tree share one candidate list from
  * cloud b. With c the centre of the tile's box, rk the distance of c's K-th
- * nearest in b and hd the tile's radius, the triangle inequality bounds
- * every query q's K-th distance: l(q) = rk - |q - c| <= kth(q) <= u(q) =
- * rk + |q - c| (likewise from the tile's previous query when its K-th
- * distance is known). So q's K nearest lie within u(q) of q, hence within
- * rk + 2 hd of c: one radius gather per tile holds them all. Per query:
- * distances to the candidates in fixed chunks (vectorisable); those nearer
- * than l(q) are among the K nearest for sure (the inner set); of the ring
- * between l(q) and u(q) exactly want = K - #inner belong to it, the want
- * smallest (d2, idx). The answer is the HSV-nearest of that set, so: take
- * the inner set's HSV-nearest; a ring point can only win if it is
- * HSV-nearer, and it is in the set iff fewer than want ring points precede
- * it in (d2, idx) order (a count, no selection); only when many ring
- * points are HSV-nearer is the set selected outright (quickselect on
- * integer keys). Exact by construction; 0.1% slack on the bounds covers
- * rounding, and the tree search is the fallback should a bound come up short. */
+ * nearest in b (mm_kd_kth_d2) and hd the tile's radius, the triangle
+ * inequality bounds every query q's K-th distance: kth(q) <= u(q) = rk +
+ * |q - c|, and kth(q') + |q - q'| for the tile's previous query q'. So q's K
+ * nearest lie within u(q) of q, hence within rk + 2 hd of c: one gather per
+ * tile holds them all, ordered in shells of |p - c|^2 (counting sort), the
+ * coordinates and HSV colours copied beside each other. Per query (queries
+ * in a greedy nearest-neighbour chain, so q' is near): a tighter guess
+ * kth(q') + |q - q'|/2 first (kept when at least K lie within it), else
+ * u(q); over the shells that can hold points within it, every lane's d2 and
+ * its bin in [0, u^2] (no compaction); the bin where the count reaches K by
+ * bisection on whole-vector counts; the HSV minimum over the bins below,
+ * the keys of that bin aside (the `want` smallest of them belong to the K
+ * nearest: sorted directly). Exact by construction; 0.1% slack on the
+ * bounds covers rounding, and the tree search is the fallback should a
+ * bound come up short. */
 static void match_tiled(mm_flow_t *f, int a, int b, int32_t *m, const int32_t *need)
 {
   const mm_kdtree_t *ta = &f->tree[a], *tb = &f->tree[b];
