@@ -48,7 +48,7 @@ size_t mm_flow_work_size(const mm_flow_cfg_t *cfg, int cap)
             the gathered ones (tree slots), HSV in tree order (2 x 3), a query's lanes (d2,
             HSV distance, bin; padded), shell bytes and ring keys */
          10 * align16((c + MM_FLOW_CHUNK) * sizeof(float)) + 7 * align16(c * sizeof(float)) + align16(c) +
-         align16(c * sizeof(uint64_t));
+         align16(c * sizeof(uint64_t)) + align16(c + MM_FLOW_CHUNK + 16);
 }
 
 static void *carve(unsigned char **p, size_t n)
@@ -102,6 +102,7 @@ int mm_flow_init(mm_flow_t *f, const mm_flow_cfg_t *cfg, int cap, void *work, si
   f->sh = (float *)carve(&p, cp * sizeof(float));
   f->sb = (uint8_t *)carve(&p, (size_t)cap);
   f->sbin = (int32_t *)carve(&p, cp * sizeof(int32_t));
+  f->sb8 = (uint8_t *)carve(&p, cp + 16);
   f->kring = (uint64_t *)carve(&p, (size_t)cap * sizeof(uint64_t));
   mm_flow_reset(f);
   return 0;
@@ -291,21 +292,40 @@ static int bin_lanes(const cand_t *c, int nend, const float q[3], float u2, floa
 #endif
 }
 
-/* The number of lanes [0, nend) of bin <= b. */
-static int count_le(const int32_t *Bn, int nend, int b)
+/* The bins of lanes [0, nend) as bytes (B8, padded with 16 bytes of 127:
+ * above every bin), for counts 16 lanes at a time. */
+static void pack_bins(const int32_t *Bn, int nend, uint8_t *B8)
 {
 #if MM_FLOW_SSE2
-  const __m128i vb = _mm_set1_epi32(b + 1);
-  __m128i acc = _mm_setzero_si128();
-  for (int j0 = 0; j0 < nend; j0 += 4)
-    acc = _mm_sub_epi32(acc, _mm_cmplt_epi32(_mm_load_si128((const __m128i *)(const void *)(Bn + j0)), vb));
-  MM_FLOW_ALIGN int32_t v[4];
-  _mm_store_si128((__m128i *)(void *)v, acc);
-  return v[0] + v[1] + v[2] + v[3];
+  for (int j0 = 0; j0 < nend; j0 += 8) { /* nend: whole chunks of 8 */
+    const __m128i lo = _mm_load_si128((const __m128i *)(const void *)(Bn + j0));
+    const __m128i hi = _mm_load_si128((const __m128i *)(const void *)(Bn + j0 + 4));
+    const __m128i w = _mm_packs_epi32(lo, hi); /* bins are 0..MM_FLOW_BINS: no saturation */
+    _mm_storel_epi64((__m128i *)(void *)(B8 + j0), _mm_packus_epi16(w, w));
+  }
+#else
+  for (int j = 0; j < nend; j++)
+    B8[j] = (uint8_t)Bn[j];
+#endif
+  for (int j = nend; j < nend + 16; j++)
+    B8[j] = 127;
+}
+
+/* The number of lanes [0, nend) of bin <= b (B8 from pack_bins). */
+static int count_le(const uint8_t *B8, int nend, int b)
+{
+#if MM_FLOW_SSE2
+  const __m128i vb = _mm_set1_epi8((char)(b + 1)), one = _mm_set1_epi8(1), zero = _mm_setzero_si128();
+  __m128i acc = zero;
+  for (int j0 = 0; j0 < nend; j0 += 16) { /* signed bytes: bins 0..32 and the pad 127 */
+    const __m128i x = _mm_loadu_si128((const __m128i *)(const void *)(B8 + j0));
+    acc = _mm_add_epi64(acc, _mm_sad_epu8(_mm_and_si128(_mm_cmplt_epi8(x, vb), one), zero));
+  }
+  return _mm_cvtsi128_si32(acc) + _mm_cvtsi128_si32(_mm_unpackhi_epi64(acc, acc));
 #else
   int n = 0;
   for (int j = 0; j < nend; j++)
-    n += Bn[j] <= b;
+    n += B8[j] <= b;
   return n;
 #endif
 }
@@ -415,6 +435,7 @@ static void match_tiled(mm_flow_t *f, int a, int b, int32_t *m, const int32_t *n
   int32_t *cidx = f->cidx, *gslot = f->gslot;
   uint8_t *sb = f->sb;
   int32_t *sbin = f->sbin;
+  uint8_t *sb8 = f->sb8;
   uint64_t *rk_keys = f->kring;
   float lk = -1.0f, lq[3] = {0.0f, 0.0f, 0.0f}; /* the last query's K-th and position */
   for (int ni = 0; ni < ta->n_nodes; ni++) {
@@ -546,6 +567,7 @@ static void match_tiled(mm_flow_t *f, int a, int b, int32_t *m, const int32_t *n
         if (ns >= k || pass || !(ug < ub))
           break;
       }
+      pack_bins(sbin, nend, sb8);
       if (ns < k) { /* cannot happen by the bound; kept exact regardless */
         m[qi] = match_one_tree(tb, q, k, hq, hsv_b);
         pk = -1.0f;
@@ -557,7 +579,7 @@ static void match_tiled(mm_flow_t *f, int a, int b, int32_t *m, const int32_t *n
        * directly); bstar by bisection on whole-vector counts */
       int blo = 0, bhi = MM_FLOW_BINS - 1, chi = ns;
       while (blo < bhi) {
-        const int mid = (blo + bhi) / 2, cm = count_le(sbin, nend, mid);
+        const int mid = (blo + bhi) / 2, cm = count_le(sb8, nend, mid);
         if (cm >= k)
           bhi = mid, chi = cm;
         else

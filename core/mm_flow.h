@@ -83,6 +83,7 @@ typedef struct {
   float *cd;              /* a query's lanes (the tile's candidates it scans): d2 ... */
   float *sh;              /* ... HSV distances ... */
   int32_t *sbin;          /* ... and d2 histogram bins */
+  uint8_t *sb8;           /* the bins again as bytes (padded), for the counts */
   uint8_t *sb;            /* the gathered candidates' distance shells */
   uint64_t *kring;        /* the (d2, idx) keys of the bin holding the K-th */
   mm_flow_stats_t stats;
