@@ -2,8 +2,10 @@
  * chain (eq. 3.15 smoothing, retarget, clamp, speed, balance, collide) into
  * the `sim` driver at 30 Hz: the same recording gives a bit-identical sim
  * trace twice; the NAO (arms retargeted, legs held) stays up through waving,
- * clapping and picking up. The Robovie-X's copied legs are reported, not
- * asserted (see docs/sim.md: it stands on one foot and falls). */
+ * clapping and picking up. For the Robovie-X, the falls with the balance
+ * stage's legs (sec. 3.2.3) and with plainly copied legs are printed side by
+ * side, not asserted: whether copied legs fall depends on the pose, and the
+ * balance tests (test_balance_sim) assert the stage itself. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
