@@ -8,7 +8,10 @@
  * - 3D motion flow for one frame pair: a crop of that real cloud (the raw
  *   points inside the sphere around its centroid that holds the N nearest
  *   filtered points, default 7500) and a rigidly moved copy 33 ms later, with
- *   the k-d tree and with brute-force search (the reference);
+ *   the k-d tree and with brute-force search (the reference); and the same
+ *   crop as a 30 fps stream moving on every frame (mm_flow_push: per frame
+ *   one filter and one tree, the previous frame's reused, as mimic recognize
+ *   and the recording sets' flow do);
  * - skeleton descriptor (d_P, F = 30) and 1-NN time per UTKinect sequence.
  * Single thread. Times are medians over R repetitions. */
 #include <getopt.h>
@@ -184,6 +187,38 @@ MM_CMD(bench_recog, "benchmark voxel filter, k-d tree, 3D flow (vs brute force),
       json_object_set_new(out, "flow_reciprocal", json_integer(fl.stats.n_recip));
     }
   }
+  /* a stream: the crop moving on (rotation and translation as above, once
+   * more every frame); mm_flow_push filters and indexes each new cloud once
+   * and keeps it as the next source, so a frame costs one filter, one tree
+   * and the flow, not the pair's two of each */
+  double ts[1000], csm[1000];
+  int ks = 0;
+  fc.brute_force = false;
+  mm_flow_init(&fl, &fc, ns, fwork, fw);
+  for (int f = 0; f <= reps; f++) {
+    float a = ang * (float)f, ca = cosf(a), sa = sinf(a);
+    for (int i = 0; i < ns; i++) {
+      float x = src[i].x - q[0], z = src[i].z - q[2];
+      tgt[i] = src[i];
+      tgt[i].x = ca * x + sa * z + q[0] + tr[0] * (float)f;
+      tgt[i].y = src[i].y + tr[1] * (float)f;
+      tgt[i].z = -sa * x + ca * z + q[2] + tr[2] * (float)f;
+    }
+    mm_cloud_t cf2 = {tgt, ns, ns, (int64_t)f * 33333};
+    double t0 = now_s(), c0 = cpu_s();
+    int k = mm_flow_push(&fl, &cf2, vec, ns);
+    if (f > 0) {
+      ts[f - 1] = now_s() - t0;
+      csm[f - 1] = cpu_s() - c0;
+      ks = k;
+    }
+  }
+  json_object_set_new(out, "flow_stream_ms", json_real(1e3 * median(ts, reps)));
+  json_object_set_new(out, "flow_stream_cpu_ms", json_real(1e3 * median(csm, reps)));
+  json_object_set_new(out, "flow_stream_fps", json_real(1.0 / median(csm, reps)));
+  json_object_set_new(out, "flow_stream_vectors", json_integer(ks));
+  printf("flow in a stream (one filter + one tree per frame): %.2f ms a frame (cpu %.2f ms, %.1f fps)\n",
+         1e3 * median(ts, reps), 1e3 * median(csm, reps), 1.0 / median(csm, reps));
   double mf = median(tf, reps), mb = median(tb, reps < 3 ? reps : 3);
   double mcf = median(cf, reps), mcb = median(cb, reps < 3 ? reps : 3);
   json_object_set_new(out, "flow_vectors", json_integer(nf));
