@@ -3,6 +3,8 @@
 # each one's output in $MM_BUILD/test-logs/, prints failures in full, and ends
 # with one summary line "N passed, N failed, N skipped". A script that exits 77
 # was skipped (it says why). Exit status 1 if anything failed.
+#   tests/run.sh BIN...                the binaries, then every tests/it_*.sh (make test)
+#   tests/run.sh --only BIN|SCRIPT...  just those (a quick rerun of one test)
 set -u
 BUILD=${MM_BUILD:-build}
 LOGS=$BUILD/test-logs
@@ -43,12 +45,19 @@ run_one() { # name, command...
   fi
 }
 
+only=0
+if [ "${1:-}" = "--only" ]; then only=1; shift; fi
 for t in "$@"; do
-  [ -x "$t" ] && run_one "$(basename "$t")" "$t"
+  case $t in
+    *.sh) [ -f "$t" ] && run_one "$(basename "$t" .sh)" bash "$t" ;;
+    *) [ -x "$t" ] && run_one "$(basename "$t")" "$t" ;;
+  esac
 done
-for s in "$(dirname "$0")"/it_*.sh; do
-  [ -f "$s" ] && run_one "$(basename "$s" .sh)" bash "$s"
-done
+if [ "$only" -eq 0 ]; then
+  for s in "$(dirname "$0")"/it_*.sh; do
+    [ -f "$s" ] && run_one "$(basename "$s" .sh)" bash "$s"
+  done
+fi
 
 echo "[$BUILD] ${failed_names[*]:+failed: ${failed_names[*]}}"
 echo "tests: $pass passed, $fail failed, $skip skipped"
