@@ -8,6 +8,7 @@
 #include <string.h>
 #include "mimic_point_cloud_t.h"
 #include "mm_error.h"
+#include "mm_lcmrx.h"
 #include "mm_rgbdrec.h"
 #include "recognize.h"
 
@@ -135,28 +136,16 @@ void rz_on_cloud(const lcm_recv_buf_t *rb, const char *ch, void *user)
 {
   (void)ch;
   rz_t *z = user;
-  static mimic_point_cloud_t m;
-  if (mimic_point_cloud_t_decode(rb->data, 0, (int)rb->data_size, &m) < 0) {
+  static mimic_point_cloud_t m; /* 320 KB of fixed arrays: not on the stack */
+  int n = 0;
+  if (mm_lcmrx_cloud(rb->data, rb->data_size, &m, z->cloud_pts, MIMIC_POINT_CLOUD_T_MAX_POINTS, &n) != 0) {
     z->n_bad++;
     return;
-  }
-  int n = m.num_points;
-  if (n < 0 || n > MIMIC_POINT_CLOUD_T_MAX_POINTS) {
-    z->n_bad++;
-    mimic_point_cloud_t_decode_cleanup(&m);
-    return;
-  }
-  for (int i = 0; i < n; i++) {
-    mm_cloud_point_t *p = &z->cloud_pts[i];
-    p->x = m.xyz[i][0], p->y = m.xyz[i][1], p->z = m.xyz[i][2];
-    uint32_t c = (uint32_t)m.rgb[i];
-    p->r = (uint8_t)(c >> 16), p->g = (uint8_t)(c >> 8), p->b = (uint8_t)c, p->a = 255;
   }
   /* stream time: a replay at --speed X stamps X times faster; eq. 2.2
    * needs the recording's own time, or every speed would be X times off */
   int64_t t = (int64_t)((double)m.utime * z->speed);
   int64_t seq = m.seq;
-  mimic_point_cloud_t_decode_cleanup(&m);
   if (z->sf_count > 0) {
     int64_t gap = t - z->sf_t[(z->sf_head + RING - 1) % RING];
     if (gap <= 0 || gap > 1000000) { /* a new stream: no flow and no window across it */
