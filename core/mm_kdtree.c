@@ -213,6 +213,29 @@ typedef struct {
   float off[3];
 } kd_frame_t;
 
+/* One step down the tree from node nd for query point q in frame fr: the
+ * far child is pushed (with its incremental cell distance, Arya-Mount) when
+ * that distance is within lim; returns the near child to continue with. */
+static inline int kd_step(const mm_kd_node_t *nd, const float q[3], const kd_frame_t *fr, float lim,
+                          kd_frame_t *stack, int *sp)
+{
+  float diff = q[nd->dim] - nd->split;
+  int near = diff < 0.0f ? nd->left : nd->left + 1;
+  int far = diff < 0.0f ? nd->left + 1 : nd->left;
+  float old = fr->off[nd->dim];
+  float rd = fr->rd - old * old + diff * diff;
+  if (rd <= lim) {
+    kd_frame_t *f2 = &stack[(*sp)++];
+    f2->node = far;
+    f2->rd = rd;
+    f2->off[0] = fr->off[0];
+    f2->off[1] = fr->off[1];
+    f2->off[2] = fr->off[2];
+    f2->off[nd->dim] = diff;
+  }
+  return near;
+}
+
 static int knn_core(const mm_kdtree_t *t, const float q[3], int k, mm_kd_hit_t *hits, int sort, float r2max)
 {
   if (!t || !q || !hits || k <= 0)
@@ -253,21 +276,7 @@ static int knn_core(const mm_kdtree_t *t, const float q[3], int k, mm_kd_hit_t *
         }
         break;
       }
-      float diff = q[nd->dim] - nd->split;
-      int near = diff < 0.0f ? nd->left : nd->left + 1;
-      int far = diff < 0.0f ? nd->left + 1 : nd->left;
-      float old = fr.off[nd->dim];
-      float rd = fr.rd - old * old + diff * diff;
-      if (rd <= r2max && (cnt < k || rd <= hits[0].d2)) {
-        kd_frame_t *f2 = &stack[sp++];
-        f2->node = far;
-        f2->rd = rd;
-        f2->off[0] = fr.off[0];
-        f2->off[1] = fr.off[1];
-        f2->off[2] = fr.off[2];
-        f2->off[nd->dim] = diff;
-      }
-      ni = near;
+      ni = kd_step(nd, q, &fr, cnt < k ? r2max : fminf(r2max, hits[0].d2), stack, &sp);
     }
   }
   if (sort)
@@ -390,21 +399,7 @@ float mm_kd_kth_d2(const mm_kdtree_t *t, const float q[3], int k, float r2max)
         }
         break;
       }
-      float diff = q[nd->dim] - nd->split;
-      int near = diff < 0.0f ? nd->left : nd->left + 1;
-      int far = diff < 0.0f ? nd->left + 1 : nd->left;
-      float old = fr.off[nd->dim];
-      float rd = fr.rd - old * old + diff * diff;
-      if (rd <= tau) {
-        kd_frame_t *f2 = &stack[sp++];
-        f2->node = far;
-        f2->rd = rd;
-        f2->off[0] = fr.off[0];
-        f2->off[1] = fr.off[1];
-        f2->off[2] = fr.off[2];
-        f2->off[nd->dim] = diff;
-      }
-      ni = near;
+      ni = kd_step(nd, q, &fr, tau, stack, &sp);
     }
   }
   if (nb < k)
@@ -492,21 +487,7 @@ int mm_kd_gather(const mm_kdtree_t *t, const float c[3], float r2, float *xs, fl
         }
         break;
       }
-      float diff = c[nd->dim] - nd->split;
-      int near = diff < 0.0f ? nd->left : nd->left + 1;
-      int far = diff < 0.0f ? nd->left + 1 : nd->left;
-      float old = fr.off[nd->dim];
-      float rd = fr.rd - old * old + diff * diff;
-      if (rd <= r2) {
-        kd_frame_t *f2 = &stack[sp++];
-        f2->node = far;
-        f2->rd = rd;
-        f2->off[0] = fr.off[0];
-        f2->off[1] = fr.off[1];
-        f2->off[2] = fr.off[2];
-        f2->off[nd->dim] = diff;
-      }
-      ni = near;
+      ni = kd_step(nd, c, &fr, r2, stack, &sp);
     }
   }
   return found;
@@ -574,21 +555,7 @@ int mm_kd_gather_shells(const mm_kdtree_t *t, const float c[3], float r2, int ns
         }
         break;
       }
-      float diff = c[nd->dim] - nd->split;
-      int near = diff < 0.0f ? nd->left : nd->left + 1;
-      int far = diff < 0.0f ? nd->left + 1 : nd->left;
-      float old = fr.off[nd->dim];
-      float rd = fr.rd - old * old + diff * diff;
-      if (rd <= r2) {
-        kd_frame_t *f2 = &stack[sp++];
-        f2->node = far;
-        f2->rd = rd;
-        f2->off[0] = fr.off[0];
-        f2->off[1] = fr.off[1];
-        f2->off[2] = fr.off[2];
-        f2->off[nd->dim] = diff;
-      }
-      ni = near;
+      ni = kd_step(nd, c, &fr, r2, stack, &sp);
     }
   }
   return found;
