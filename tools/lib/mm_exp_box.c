@@ -1,4 +1,5 @@
 /* The box-push experiment (see mm_exp_box.h, docs/experiments.md). */
+#include "mm_bench.h"
 #include "mm_exp_box.h"
 #include <glob.h>
 #include <math.h>
@@ -160,12 +161,6 @@ static int load_demos(const mm_exp_box_cfg_t *c, const mm_robot_t *r, mm_exp_dem
   return 0;
 }
 
-static int cmp_d(const void *a, const void *b)
-{
-  double x = *(const double *)a, y = *(const double *)b;
-  return x < y ? -1 : x > y;
-}
-
 static void plot(const mm_exp_box_cfg_t *c, const mm_exp_demo_t *demos, int n, const double *path,
                  const double *sd, int ticks)
 {
@@ -268,10 +263,10 @@ int mm_exp_box_run(const mm_exp_box_cfg_t *c, mm_exp_box_result_t *res, char *er
     }
   }
   for (int j = 0; j < 3; j++) {
-    qsort(rawj[j], n, sizeof(double), cmp_d);
+    qsort(rawj[j], n, sizeof(double), mm_bench_cmp_double);
     res->raw_peak_acc_median_j[j] = n % 2 ? rawj[j][n / 2] : 0.5 * (rawj[j][n / 2 - 1] + rawj[j][n / 2]);
   }
-  qsort(raw, n, sizeof(double), cmp_d);
+  qsort(raw, n, sizeof(double), mm_bench_cmp_double);
   res->raw_peak_acc_median = n % 2 ? raw[n / 2] : 0.5 * (raw[n / 2 - 1] + raw[n / 2]);
   res->raw_peak_acc_max = raw[n - 1];
   res->acc_ratio = res->raw_peak_acc_median / res->gmr_peak_acc;

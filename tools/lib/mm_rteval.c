@@ -1,6 +1,7 @@
 /* mm_rteval: offline run of the loop's stage chain; see mm_rteval.h. */
 #include <stdlib.h>
 #include <string.h>
+#include "mm_bench.h"
 #include "mm_error.h"
 #include "mm_rteval.h"
 #include "mm_stage_smooth.h"
@@ -13,12 +14,6 @@ void mm_rteval_defaults(mm_rteval_opts_t *o)
   o->csv = NULL;
 }
 
-static int cmp_d(const void *a, const void *b)
-{
-  double x = *(const double *)a, y = *(const double *)b;
-  return x < y ? -1 : x > y;
-}
-
 /* Nearest-rank percentile of a sorted array. */
 static double pct(const double *v, int n, double p)
 {
@@ -29,7 +24,7 @@ static double pct(const double *v, int n, double p)
 
 static void stat_of(double *v, int n, int excluded, mm_dirstat_t *s)
 {
-  qsort(v, (size_t)n, sizeof *v, cmp_d);
+  qsort(v, (size_t)n, sizeof *v, mm_bench_cmp_double);
   s->n = n;
   s->excluded = excluded;
   s->median_deg = pct(v, n, 0.5) * 180.0 / M_PI;

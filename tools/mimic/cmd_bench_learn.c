@@ -9,30 +9,12 @@
 #include <time.h>
 #include "mm_cmd.h"
 #include "mm_csv.h"
+#include "mm_bench.h"
 #include "mm_dmm.h"
 #include "mm_error.h"
 #include "mm_gmm.h"
 #include "mm_gmr.h"
 #include "mm_skill_lookup.h"
-
-static double now(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
-static int cmp_d(const void *a, const void *b)
-{
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
-static double median(double *v, int n)
-{
-  qsort(v, (size_t)n, sizeof *v, cmp_d);
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 static volatile double sink; /* keeps the optimiser from removing measured work */
 
@@ -75,33 +57,33 @@ MM_CMD(bench_learn, "benchmark EM, BIC sweep, GMR, DMM maximisers and skill look
   int iters = 0;
   for (int i = 0; i < reps; i++) {
     o.seed = (uint64_t)i;
-    double t0 = now();
+    double t0 = mm_bench_now_s();
     mm_gmm_fit(&g, t.v, NULL, t.rows, t.cols, k, &o, work, wl, &info);
-    times[i] = now() - t0;
+    times[i] = mm_bench_now_s() - t0;
     iters += info.iters;
   }
-  double em_ms = 1e3 * median(times, reps);
+  double em_ms = 1e3 * mm_bench_median(times, reps);
   double em_iters = (double)iters / reps;
   int sweep_reps = reps < 5 ? reps : 5;
   for (int i = 0; i < sweep_reps; i++) {
     o.seed = (uint64_t)i;
-    double t0 = now();
+    double t0 = mm_bench_now_s();
     mm_gmm_select(&g2, t.v, NULL, t.rows, t.cols, 1, kmax, MM_GMM_BIC, &o, work, wl, &info, NULL);
-    times[i] = now() - t0;
+    times[i] = mm_bench_now_s() - t0;
   }
-  double sweep_ms = 1e3 * median(times, sweep_reps);
+  double sweep_ms = 1e3 * mm_bench_median(times, sweep_reps);
   /* GMR: given column 0 (time in the trajectory sets), all others out */
   int in[1] = {0};
   mm_gmr_prepare(&r, &g, in, 1, NULL, 0);
   const int nq = 200000;
   double mean[MM_GMM_MAX_D], cov[MM_GMM_MAX_D * MM_GMM_MAX_D];
-  double t0 = now();
+  double t0 = mm_bench_now_s();
   for (int i = 0; i < nq; i++) {
     double x = (double)i / nq;
     mm_gmr_query(&r, &x, mean, cov, NULL);
     sink += mean[0] + cov[0];
   }
-  double gmr_ns = 1e9 * (now() - t0) / nq;
+  double gmr_ns = 1e9 * (mm_bench_now_s() - t0) / nq;
   /* DMM maximisation per method, none and mw policies, 64 states */
   static mm_dmm_t d;
   size_t wl2 = mm_gmm_work_doubles(td.rows, 3);
@@ -126,7 +108,7 @@ MM_CMD(bench_learn, "benchmark EM, BIC sweep, GMR, DMM maximisers and skill look
     for (int pol = 0; pol <= 2; pol += 2) {
       long it = 0, conv = 0;
       double fsum = 0;
-      t0 = now();
+      t0 = mm_bench_now_s();
       for (int s = 0; s < ns; s++) {
         double xi = lo + (hi - lo) * (s + 0.5) / ns, v;
         mm_opt_result_t res;
@@ -136,7 +118,7 @@ MM_CMD(bench_learn, "benchmark EM, BIC sweep, GMR, DMM maximisers and skill look
           fsum += res.f;
         }
       }
-      double us = 1e6 * (now() - t0) / ns;
+      double us = 1e6 * (mm_bench_now_s() - t0) / ns;
       if (json)
         printf("%s\"%s_%s\":{\"iters\":%.4g,\"us\":%.4g,\"converged\":%ld,\"of\":%d,\"mean_f\":%.8g}",
                (m || pol) ? "," : "", mm_opt_methods[m]->name, pol ? "mw" : "none", (double)it / ns, us, conv, ns,
@@ -159,32 +141,32 @@ MM_CMD(bench_learn, "benchmark EM, BIC sweep, GMR, DMM maximisers and skill look
   mm_skill_lookup_init(&l1);
   mm_skill_lookup_init(&l2);
   double out[6];
-  t0 = now();
+  t0 = mm_bench_now_s();
   for (long i = 0; i < nl; i++) {
     out[0] = (double)(i % 1750);
     sink += out[0];
   }
-  double bare_ns = 1e9 * (now() - t0) / nl;
-  t0 = now();
+  double bare_ns = 1e9 * (mm_bench_now_s() - t0) / nl;
+  t0 = mm_bench_now_s();
   for (long i = 0; i < nl; i++) {
     mm_skill_lookup_gmr(&lg, i % 1750, out);
     sink += out[0];
   }
-  double lg_ns = 1e9 * (now() - t0) / nl;
-  t0 = now();
+  double lg_ns = 1e9 * (mm_bench_now_s() - t0) / nl;
+  t0 = mm_bench_now_s();
   for (long i = 0; i < nl; i++) {
     double x = -2.1 + 0.9 * (double)(i & 1023) / 1024;
     mm_skill_lookup_dmm(&l1, &x, out);
     sink += out[0];
   }
-  double l1_ns = 1e9 * (now() - t0) / nl;
-  t0 = now();
+  double l1_ns = 1e9 * (mm_bench_now_s() - t0) / nl;
+  t0 = mm_bench_now_s();
   for (long i = 0; i < nl; i++) {
     double x[2] = {-1 + 2.0 * (double)(i & 1023) / 1024, -1 + 2.0 * (double)((i >> 3) & 1023) / 1024};
     mm_skill_lookup_dmm(&l2, x, out);
     sink += out[0];
   }
-  double l2_ns = 1e9 * (now() - t0) / nl;
+  double l2_ns = 1e9 * (mm_bench_now_s() - t0) / nl;
   if (json)
     printf("},\"lookup_bare_loop_ns\":%.4g,\"lookup_gmr_ns\":%.4g,\"lookup_dmm_1d_ns\":%.4g,\"lookup_dmm_2d_ns\":%.4g}\n",
            bare_ns, lg_ns, l1_ns, l2_ns);

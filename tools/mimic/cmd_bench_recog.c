@@ -21,6 +21,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include "mm_bench.h"
 #include "mm_cmd.h"
 #include "mm_desc.h"
 #include "mm_error.h"
@@ -30,34 +31,6 @@
 #include "mm_knn.h"
 #include "mm_pcd.h"
 #include "mm_voxel.h"
-
-static double now_s(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-/* CPU time of this thread: on a shared machine it is less disturbed by the
- * other processes than the wall clock (reported beside it, not instead). */
-static double cpu_s(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static int cmp_d(const void *a, const void *b)
-{
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
-static double median(double *v, int n)
-{
-  qsort(v, (size_t)n, sizeof *v, cmp_d);
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 MM_CMD(bench_recog, "benchmark voxel filter, k-d tree, 3D flow (vs brute force), descriptors, 1-NN")
 {
@@ -116,16 +89,16 @@ MM_CMD(bench_recog, "benchmark voxel filter, k-d tree, 3D flow (vs brute force),
   mm_cloud_t in = {raw, n, n, 0}, fo = {filt, 0, n, 0};
   double tv[1000], tk[1000];
   for (int r = 0; r < reps; r++) {
-    double t0 = now_s();
+    double t0 = mm_bench_now_s();
     mm_voxel_filter(&vox, &in, &fo);
-    double t1 = now_s();
+    double t1 = mm_bench_now_s();
     mm_kd_build(&kd, fo.pts, fo.n);
-    tk[r] = now_s() - t1;
+    tk[r] = mm_bench_now_s() - t1;
     tv[r] = t1 - t0;
   }
   json_object_set_new(out, "voxel_points_out", json_integer(fo.n));
-  json_object_set_new(out, "voxel_filter_ms", json_real(1e3 * median(tv, reps)));
-  json_object_set_new(out, "kdtree_build_ms", json_real(1e3 * median(tk, reps)));
+  json_object_set_new(out, "voxel_filter_ms", json_real(1e3 * mm_bench_median(tv, reps)));
+  json_object_set_new(out, "kdtree_build_ms", json_real(1e3 * mm_bench_median(tk, reps)));
   /* crop: the npts filtered points nearest the centroid, and the raw points in their box */
   double cx = 0, cy = 0, cz = 0;
   for (int i = 0; i < fo.n; i++)
@@ -167,10 +140,10 @@ MM_CMD(bench_recog, "benchmark voxel filter, k-d tree, 3D flow (vs brute force),
     mm_flow_init(&fl, &fc, ns, fwork, fw);
     int breps = mode ? (reps < 3 ? reps : 3) : reps;
     for (int r = 0; r < breps; r++) {
-      double t0 = now_s(), c0 = cpu_s();
+      double t0 = mm_bench_now_s(), c0 = mm_bench_thread_cpu_s();
       int k = mm_flow_compute(&fl, &cs, &ct, vec, ns);
-      (mode ? tb : tf)[r] = now_s() - t0;
-      (mode ? cb : cf)[r] = cpu_s() - c0;
+      (mode ? tb : tf)[r] = mm_bench_now_s() - t0;
+      (mode ? cb : cf)[r] = mm_bench_thread_cpu_s() - c0;
       if (mode)
         nb = k;
       else
@@ -205,22 +178,22 @@ MM_CMD(bench_recog, "benchmark voxel filter, k-d tree, 3D flow (vs brute force),
       tgt[i].z = -sa * x + ca * z + q[2] + tr[2] * (float)f;
     }
     mm_cloud_t cf2 = {tgt, ns, ns, (int64_t)f * 33333};
-    double t0 = now_s(), c0 = cpu_s();
+    double t0 = mm_bench_now_s(), c0 = mm_bench_thread_cpu_s();
     int k = mm_flow_push(&fl, &cf2, vec, ns);
     if (f > 0) {
-      ts[f - 1] = now_s() - t0;
-      csm[f - 1] = cpu_s() - c0;
+      ts[f - 1] = mm_bench_now_s() - t0;
+      csm[f - 1] = mm_bench_thread_cpu_s() - c0;
       ks = k;
     }
   }
-  json_object_set_new(out, "flow_stream_ms", json_real(1e3 * median(ts, reps)));
-  json_object_set_new(out, "flow_stream_cpu_ms", json_real(1e3 * median(csm, reps)));
-  json_object_set_new(out, "flow_stream_fps", json_real(1.0 / median(csm, reps)));
+  json_object_set_new(out, "flow_stream_ms", json_real(1e3 * mm_bench_median(ts, reps)));
+  json_object_set_new(out, "flow_stream_cpu_ms", json_real(1e3 * mm_bench_median(csm, reps)));
+  json_object_set_new(out, "flow_stream_fps", json_real(1.0 / mm_bench_median(csm, reps)));
   json_object_set_new(out, "flow_stream_vectors", json_integer(ks));
   printf("flow in a stream (one filter + one tree per frame): %.2f ms a frame (cpu %.2f ms, %.1f fps)\n",
-         1e3 * median(ts, reps), 1e3 * median(csm, reps), 1.0 / median(csm, reps));
-  double mf = median(tf, reps), mb = median(tb, reps < 3 ? reps : 3);
-  double mcf = median(cf, reps), mcb = median(cb, reps < 3 ? reps : 3);
+         1e3 * mm_bench_median(ts, reps), 1e3 * mm_bench_median(csm, reps), 1.0 / mm_bench_median(csm, reps));
+  double mf = mm_bench_median(tf, reps), mb = mm_bench_median(tb, reps < 3 ? reps : 3);
+  double mcf = mm_bench_median(cf, reps), mcb = mm_bench_median(cb, reps < 3 ? reps : 3);
   json_object_set_new(out, "flow_vectors", json_integer(nf));
   json_object_set_new(out, "flow_ms", json_real(1e3 * mf));
   json_object_set_new(out, "flow_fps", json_real(1.0 / mf));
@@ -230,8 +203,8 @@ MM_CMD(bench_recog, "benchmark voxel filter, k-d tree, 3D flow (vs brute force),
   json_object_set_new(out, "flow_cpu_ms", json_real(1e3 * mcf));
   json_object_set_new(out, "flow_brute_cpu_ms", json_real(1e3 * mcb));
   json_object_set_new(out, "flow_matches_equal_brute", json_boolean(agree && nf == nb));
-  printf("voxel filter %d -> %d points: %.2f ms; k-d build: %.2f ms\n", n, fo.n, 1e3 * median(tv, reps),
-         1e3 * median(tk, reps));
+  printf("voxel filter %d -> %d points: %.2f ms; k-d build: %.2f ms\n", n, fo.n, 1e3 * mm_bench_median(tv, reps),
+         1e3 * mm_bench_median(tk, reps));
   printf("flow (%d raw -> %d voxels, %d vectors): k-d %.2f ms (%.1f fps, cpu %.2f ms), brute %.1f ms (%.2f fps, cpu "
          "%.1f ms), %s\n", ns, fl.stats.n_tgt, nf, 1e3 * mf, 1.0 / mf, 1e3 * mcf, 1e3 * mb, 1.0 / mb, 1e3 * mcb,
          agree ? "same matches" : "MATCHES DIFFER");
@@ -243,10 +216,10 @@ MM_CMD(bench_recog, "benchmark voxel filter, k-d tree, 3D flow (vs brute force),
     mm_desc_defaults(&dc);
     int dim = mm_desc_seq_dim(&dc);
     float *d = malloc((size_t)dim * clips.n * sizeof(float));
-    double t0 = now_s();
+    double t0 = mm_bench_now_s();
     for (int i = 0; i < clips.n; i++)
       mm_desc_sequence(&dc, clips.clip[i].frames, clips.clip[i].n, d + (size_t)i * dim);
-    double tdesc = (now_s() - t0) / clips.n;
+    double tdesc = (mm_bench_now_s() - t0) / clips.n;
     size_t w = mm_knn_work_size(clips.n, dim, 0);
     void *kn = malloc(w);
     mm_knn_t knn;
@@ -254,10 +227,10 @@ MM_CMD(bench_recog, "benchmark voxel filter, k-d tree, 3D flow (vs brute force),
     for (int i = 0; i < clips.n; i++)
       mm_knn_add(&knn, d + (size_t)i * dim, clips.clip[i].label);
     mm_knn_result_t res;
-    t0 = now_s();
+    t0 = mm_bench_now_s();
     for (int i = 0; i < clips.n; i++)
       mm_knn_classify(&knn, d + (size_t)i * dim, &res, NULL, 0);
-    double tnn = (now_s() - t0) / clips.n;
+    double tnn = (mm_bench_now_s() - t0) / clips.n;
     json_object_set_new(out, "sequences", json_integer(clips.n));
     json_object_set_new(out, "descriptor_us_per_sequence", json_real(1e6 * tdesc));
     json_object_set_new(out, "nn_us_per_sequence", json_real(1e6 * tnn));

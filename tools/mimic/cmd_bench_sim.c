@@ -8,25 +8,12 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include "mm_bench.h"
 #include "mm_cmd.h"
 #include "mm_render.h"
 #include "mm_rgbd.h"
 #include "mm_sim.h"
 #include "mm_simcmd.h"
-
-static double wall(void)
-{
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static double cpu(void)
-{
-  struct timespec t;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 /* Simulate `secs` of the robot under 30 Hz sinusoidal commands (small, so
  * a humanoid stays up). Fills wall/cpu seconds; returns 0 or an error. */
@@ -35,7 +22,7 @@ static int run_robot(const mm_robot_t *r, const mm_sim_cfg_t *cfg, double secs, 
   static mm_sim_t sim;
   int rc = mm_sim_create(&sim, r, NULL, cfg, NULL);
   if (rc < 0) { mm_sim_destroy(&sim); return rc; }
-  double w0 = wall(), c0 = cpu();
+  double w0 = mm_bench_now_s(), c0 = mm_bench_process_cpu_s();
   int ticks = (int)(secs * 30);
   for (int k = 1; k <= ticks; k++) {
     double q[MM_MAX_DOF] = {0};
@@ -48,8 +35,8 @@ static int run_robot(const mm_robot_t *r, const mm_sim_cfg_t *cfg, double secs, 
     mm_sim_set_targets(&sim, q);
     mm_sim_step_to(&sim, k / 30.0);
   }
-  *w = wall() - w0;
-  *c = cpu() - c0;
+  *w = mm_bench_now_s() - w0;
+  *c = mm_bench_process_cpu_s() - c0;
   *fallen = mm_sim_state(&sim)->fallen;
   mm_sim_destroy(&sim);
   return 0;
@@ -80,7 +67,7 @@ static double baseline_chain(int steps)
     dJointSetHingeAnchor(j[i], 0, 0, 0.31 + 0.3 * i);
     dJointSetHingeAxis(j[i], 0, 1, 0);
   }
-  double t0 = wall();
+  double t0 = mm_bench_now_s();
   for (int k = 0; k < steps; k++) {
     for (int i = 0; i < 2; i++) {
       dJointSetHingeParam(j[i], dParamVel, -10 * dJointGetHingeAngle(j[i]));
@@ -104,7 +91,7 @@ static double baseline_chain(int steps)
     }
     dWorldStep(w, 0.001);
   }
-  double el = wall() - t0;
+  double el = mm_bench_now_s() - t0;
   dJointGroupDestroy(cg);
   dSpaceDestroy(sp);
   dWorldDestroy(w);
@@ -208,27 +195,27 @@ MM_CMD(bench_sim, "benchmark: sim real-time factor per robot, render fps at 640x
     mm_intrinsics_kinect(&in, 640, 480);
     mm_cam_pose_t pose = mm_cam_look_at(mm_v3(1, 0, 1), mm_v3(0, 0, 0.5), mm_v3(0, 0, 1));
     /* Baseline: clear + colour readback only. */
-    double t0 = wall();
+    double t0 = mm_bench_now_s();
     for (int k = 0; k < frames; k++) { mm_render_begin(&rd, &in, &pose, MM_PASS_COLOR); mm_render_read(&rd, false); }
-    double t_clear = wall() - t0;
-    t0 = wall();
+    double t_clear = mm_bench_now_s() - t0;
+    t0 = mm_bench_now_s();
     for (int k = 0; k < frames; k++) mm_render_frame(&rd, &fr);
-    double t_frame = wall() - t0;
-    t0 = wall();
+    double t_frame = mm_bench_now_s() - t0;
+    t0 = mm_bench_now_s();
     for (int k = 0; k < frames; k++) {
       mm_render_begin(&rd, &in, &pose, MM_PASS_COLOR);
       mm_render_read(&rd, true);
     }
-    double t_depth = wall() - t0;
+    double t_depth = mm_bench_now_s() - t0;
     static mm_rgbd_t cam;
     int n_rgbd = frames / 3 > 0 ? frames / 3 : 1;
     double t_rgbd = 0;
     if (mm_rgbd_init(&cam, &in) == 0) {
       mm_rgbd_sensor_kinect(&cam.sensor);
       cam.pose = pose;
-      t0 = wall();
+      t0 = mm_bench_now_s();
       for (int k = 0; k < n_rgbd; k++) mm_rgbd_capture(&cam, &rd, draw_frame_scene, &fr);
-      t_rgbd = wall() - t0;
+      t_rgbd = mm_bench_now_s() - t0;
       mm_rgbd_free(&cam);
       json_object_set_new(out, "rgbd_capture_fps", json_real(n_rgbd / t_rgbd));
     }

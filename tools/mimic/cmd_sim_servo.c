@@ -23,6 +23,7 @@
 #include <termios.h>
 #include <time.h>
 #include <unistd.h>
+#include "mm_bench.h"
 #include "mm_cmd.h"
 #include "mm_servo_emu.h"
 #include "mm_sim.h"
@@ -60,13 +61,6 @@ static void cb_torque(void *user, int j, bool on)
 {
   ctx_t *c = user;
   mm_sim_set_joint_torque(&c->sim, j, on);
-}
-
-static double now_s(void)
-{
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
 static void usage(FILE *f)
@@ -218,11 +212,11 @@ MM_CMD(sim_servo, "the ODE robot behind a real Dynamixel pty or CAN socket (HIL 
   signal(SIGUSR1, on_usr1);
   signal(SIGPIPE, SIG_IGN);
 
-  double t0 = now_s(), next_status = status_every > 0 ? status_every : -1;
+  double t0 = mm_bench_now_s(), next_status = status_every > 0 ? status_every : -1;
   bool closed = false;
   int io_errors = 0;
   while (!g_quit) {
-    double t = now_s() - t0;
+    double t = mm_bench_now_s() - t0;
     if (duration >= 0 && t >= duration) break;
     if (g_toggle_stop) { g_toggle_stop = 0; emu.faults.stop = !emu.faults.stop; }
     if (stop_after >= 0 && t >= stop_after) { emu.faults.stop = true; stop_after = -1; }
