@@ -132,7 +132,7 @@ MM_CMD(bench_recog, "benchmark voxel filter, k-d tree, 3D flow (vs brute force),
   mm_flow_vec_t *vec = malloc((size_t)ns * sizeof *vec);
   mm_flow_t fl;
   double tf[1000], tb[1000], cf[1000], cb[1000];
-  int nf = 0, nb = 0, agree = 1;
+  int nf = 0, nb = 0, agree = 1, pair_voxels = 0;
   int32_t *t2s = malloc((size_t)ns * sizeof *t2s);
   for (int mode = 0; mode < 2; mode++) {
     /* 0: k-d tree (default), 1: brute force (the reference) */
@@ -157,6 +157,7 @@ MM_CMD(bench_recog, "benchmark voxel filter, k-d tree, 3D flow (vs brute force),
     if (!mode) {
       json_object_set_new(out, "flow_raw_points", json_integer(ns));
       json_object_set_new(out, "flow_points_after_voxel", json_integer(fl.stats.n_tgt));
+      pair_voxels = fl.stats.n_tgt;
       json_object_set_new(out, "flow_reciprocal", json_integer(fl.stats.n_recip));
     }
   }
@@ -206,7 +207,7 @@ MM_CMD(bench_recog, "benchmark voxel filter, k-d tree, 3D flow (vs brute force),
   printf("voxel filter %d -> %d points: %.2f ms; k-d build: %.2f ms\n", n, fo.n, 1e3 * mm_bench_median(tv, reps),
          1e3 * mm_bench_median(tk, reps));
   printf("flow (%d raw -> %d voxels, %d vectors): k-d %.2f ms (%.1f fps, cpu %.2f ms), brute %.1f ms (%.2f fps, cpu "
-         "%.1f ms), %s\n", ns, fl.stats.n_tgt, nf, 1e3 * mf, 1.0 / mf, 1e3 * mcf, 1e3 * mb, 1.0 / mb, 1e3 * mcb,
+         "%.1f ms), %s\n", ns, pair_voxels, nf, 1e3 * mf, 1.0 / mf, 1e3 * mcf, 1e3 * mb, 1.0 / mb, 1e3 * mcb,
          agree ? "same matches" : "MATCHES DIFFER");
   /* descriptors and 1-NN per sequence */
   mm_eval_clips_t clips;
