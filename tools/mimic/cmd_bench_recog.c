@@ -56,16 +56,11 @@ MM_CMD(bench_recog, "benchmark voxel filter, k-d tree, 3D flow (vs brute force),
     fprintf(stderr, "mimic bench-recog: --reps 1..1000, --points >= 100\n");
     return 2;
   }
-  const char *data = getenv("MM_DATA");
   char p1[1024], p2[1024];
-  if (!pcd) {
-    snprintf(p1, sizeof p1, "%s/pcl/five_people.pcd", data ? data : "../shared/data");
-    pcd = p1;
-  }
-  if (!utk) {
-    snprintf(p2, sizeof p2, "%s/utkinect/joints", data ? data : "../shared/data");
-    utk = p2;
-  }
+  if (!pcd)
+    pcd = mm_cmd_data_path(p1, sizeof p1, "pcl/five_people.pcd");
+  if (!utk)
+    utk = mm_cmd_data_path(p2, sizeof p2, "utkinect/joints");
   char err[512];
   mm_cloud_point_t *raw;
   mm_pcd_info_t info;

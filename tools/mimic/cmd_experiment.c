@@ -40,9 +40,7 @@ static int box_push(int argc, char **argv)
   mm_exp_box_defaults(&c);
   bool json = false;
   char dir[4096];
-  const char *data = getenv("MM_DATA");
-  snprintf(dir, sizeof dir, "%s/utkinect/joints", data ? data : "../shared/data");
-  c.joints_dir = dir;
+  c.joints_dir = mm_cmd_data_path(dir, sizeof dir, "utkinect/joints");
   static const struct option lo[] = {{"json", 0, 0, 'j'}, {"plot", 1, 0, 'p'}, {"seed", 1, 0, 's'},
                                      {"reps", 1, 0, 'r'}, {"T", 1, 0, 'T'},   {"data", 1, 0, 'd'},
                                      {"labels", 1, 0, 'l'}, {"help", 0, 0, 'h'}, {0, 0, 0, 0}};
@@ -109,9 +107,7 @@ static int basket(int argc, char **argv)
   mm_exp_basket_defaults(&c);
   bool json = false;
   char dir[4096];
-  const char *data = getenv("MM_DATA");
-  snprintf(dir, sizeof dir, "%s/spl_freethrow", data ? data : "../shared/data");
-  c.demos_dir = dir;
+  c.demos_dir = mm_cmd_data_path(dir, sizeof dir, "spl_freethrow");
   static const struct option lo[] = {{"json", 0, 0, 'j'},  {"plot", 1, 0, 'p'}, {"seed", 1, 0, 's'},
                                      {"demos", 1, 0, 'd'}, {"update", 1, 0, 'u'}, {"gens", 1, 0, 'g'},
                                      {"rate", 1, 0, 'R'},  {"release", 1, 0, 'L'}, {"eps-scale", 1, 0, 'E'},

@@ -420,9 +420,7 @@ MM_CMD(recognize, "online action recognition: SKELETON (and point clouds) in, ac
   }
   char dbuf[1024];
   if (!data) {
-    const char *md = getenv("MM_DATA");
-    snprintf(dbuf, sizeof dbuf, "%s/utkinect/joints", md ? md : "../shared/data");
-    data = dbuf;
+    data = mm_cmd_data_path(dbuf, sizeof dbuf, "utkinect/joints");
   }
   z.use_sumflow = !strcmp(descriptor, "sumflow");
   if (!z.use_sumflow && strcmp(descriptor, "pos")) {

@@ -184,9 +184,7 @@ MM_CMD(render_rgbd, "render clothed-body RGB-D recordings (30 fps person clouds,
   if (ns == 0 || data) {
     char dbuf[1024];
     if (!data) {
-      const char *md = getenv("MM_DATA");
-      snprintf(dbuf, sizeof dbuf, "%s/utkinect/joints", md ? md : "../shared/data");
-      data = dbuf;
+      data = mm_cmd_data_path(dbuf, sizeof dbuf, "utkinect/joints");
     }
     char *found[MAX_SOURCES];
     int nf = mm_eval_list_utk(data, found, MAX_SOURCES);

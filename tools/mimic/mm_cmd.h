@@ -8,4 +8,17 @@
 
 #define MM_CMD(name, help) int mm_cmd_##name(int argc, char **argv)
 
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+/* buf = $MM_DATA/rel, or ../shared/data/rel without MM_DATA: where the
+ * commands find the real recordings by default. Returns buf. */
+static inline const char *mm_cmd_data_path(char *buf, size_t n, const char *rel)
+{
+  const char *d = getenv("MM_DATA");
+  snprintf(buf, n, "%s/%s", d ? d : "../shared/data", rel);
+  return buf;
+}
+
 #endif
