@@ -60,6 +60,7 @@
 #include "mm_lcmconv.h"
 #include "mm_rec.h"
 #include "mm_sumflow.h"
+#include "mm_rgbdrec.h"
 #include "recognize.h"
 
 static volatile sig_atomic_t stop_flag;
@@ -445,6 +446,9 @@ MM_CMD(recognize, "online action recognition: SKELETON (and point clouds) in, ac
     }
     z.have_truth = true;
   }
+  z.truth_rec = z.have_train_set && z.have_truth
+                    ? mm_rgbdrec_find(z.train_set.set, z.truth.seq_name) /* found once, used every window */
+                    : -1;
   mm_flow_cfg_t fc;
   mm_flow_defaults(&fc);
   int cap = MIMIC_POINT_CLOUD_T_MAX_POINTS;

@@ -54,6 +54,7 @@ typedef struct {
   int64_t sf_next_eval;
   mm_eval_flows_t train_set;           /* the recording set trained on (also maps cloud seq to time) */
   bool have_train_set;
+  int truth_rec;                       /* the truth recording in train_set, or -1 */
   /* scoring */
   mm_rec_t truth;
   bool have_truth;

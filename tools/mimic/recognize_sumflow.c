@@ -90,11 +90,10 @@ int rz_sf_train(rz_t *z, const char *dir, int exclude)
 /* The truth recording's own time of cloud frame k. */
 static double cloud_rec_time(const rz_t *z, int64_t k)
 {
-  if (z->have_train_set && z->have_truth) {
-    const mm_rgbdrec_set_t *s = z->train_set.set;
-    int r = mm_rgbdrec_find(s, z->truth.seq_name);
-    if (r >= 0 && k >= 0 && k < s->rec[r].n_frames)
-      return s->rec[r].utime[k] * 1e-6;
+  if (z->truth_rec >= 0) {
+    const mm_rgbdrec_t *r = &((const mm_rgbdrec_set_t *)z->train_set.set)->rec[z->truth_rec];
+    if (k >= 0 && k < r->n_frames)
+      return r->utime[k] * 1e-6;
   }
   return (double)k / 30.0; /* render-rgbd's rate */
 }
